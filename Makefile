@@ -1,0 +1,53 @@
+# Quick start: `make demo` and `make test` both set up .venv themselves.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+# torch first, pinned: this version's CPU wheel is on the machine; anything else pulls CUDA.
+TORCH_SPEC ?= torch==2.13.0
+DEMO_OUT ?= out/demo
+
+.PHONY: demo test lint format figures bench maps clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+$(VENV)/.core: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q -e .
+	touch $@
+
+$(VENV)/.dev: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q "$(TORCH_SPEC)"
+	$(BIN)/pip install -q -e ".[dev,train,plots]"
+	touch $(VENV)/.core $@
+
+demo: $(VENV)/.core
+	$(BIN)/topo-extract office -o $(DEMO_OUT)/office.graph --json $(DEMO_OUT)/office.json --png $(DEMO_OUT)/office.png
+
+test: $(VENV)/.dev
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/python -m pytest
+
+lint: $(VENV)/.dev
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+format: $(VENV)/.dev
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
+
+# Overlays of the patrolling_sim anchor maps (not ours to commit): out/figures/
+figures: $(VENV)/.dev
+	$(BIN)/python -m extraction.figures --anchors ../shared/anchors/patrolling_sim -o out/figures
+
+bench: $(VENV)/.dev
+	$(BIN)/python benchmarks/extraction.py
+
+# Regenerate the bundled maps and their graphs
+maps: $(VENV)/.core
+	$(BIN)/python -m extraction.floorplan
+	$(BIN)/python -m extraction.bundled --rebuild
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

@@ -1,0 +1,96 @@
+"""Compare an extracted graph with a reference graph (fidelity figures).
+
+Vertices are matched one-to-one, nearest pairs first, in map-frame metres,
+only between vertices of the same degree and within ``max_dist_m``. A
+reference edge is matched when its two ends are matched and ours has an edge
+between the partners whose weight is within ``weight_tol`` of the reference's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .graph import TopoGraph
+
+
+@dataclass
+class Fidelity:
+    ours_vertices: int
+    ref_vertices: int
+    ours_edges: int
+    ref_edges: int
+    matched_vertices: int
+    matched_edges: int
+
+    @property
+    def vertex_count_error(self) -> float:
+        return abs(self.ours_vertices - self.ref_vertices) / max(1, self.ref_vertices)
+
+    @property
+    def vertex_recall(self) -> float:
+        return self.matched_vertices / max(1, self.ref_vertices)
+
+    @property
+    def edge_recall(self) -> float:
+        return self.matched_edges / max(1, self.ref_edges)
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d.update(
+            vertex_count_error=self.vertex_count_error,
+            vertex_recall=self.vertex_recall,
+            edge_recall=self.edge_recall,
+        )
+        return d
+
+
+def match_vertices(
+    ours: TopoGraph, ref: TopoGraph, max_dist_m: float = 1.0, same_degree: bool = True
+) -> dict[int, int]:
+    """Greedy one-to-one matching ref id -> our id, nearest pairs first."""
+    a = ref.positions_m()
+    b = ours.positions_m()
+    if len(a) == 0 or len(b) == 0:
+        return {}
+    d = np.hypot(a[:, None, 0] - b[None, :, 0], a[:, None, 1] - b[None, :, 1])
+    if same_degree:
+        d = np.where(ref.degrees()[:, None] == ours.degrees()[None, :], d, np.inf)
+    i, j = np.nonzero(d <= max_dist_m)
+    order = np.lexsort((j, i, d[i, j]))
+    used_a: set[int] = set()
+    used_b: set[int] = set()
+    out: dict[int, int] = {}
+    for k in order:
+        ia, jb = int(i[k]), int(j[k])
+        if ia in used_a or jb in used_b:
+            continue
+        used_a.add(ia)
+        used_b.add(jb)
+        out[ia] = jb
+    return out
+
+
+def compare(
+    ours: TopoGraph, ref: TopoGraph, max_dist_m: float = 1.0, weight_tol: float = 0.15
+) -> Fidelity:
+    """Fidelity figures of ``ours`` against ``ref`` (see module docstring)."""
+    match = match_vertices(ours, ref, max_dist_m)
+    weights: dict[tuple[int, int], list[int]] = {}
+    for e in ours.edges:
+        weights.setdefault((min(e.u, e.v), max(e.u, e.v)), []).append(e.weight_px)
+    matched_edges = 0
+    for e in ref.edges:
+        if e.u not in match or e.v not in match:
+            continue
+        a, b = match[e.u], match[e.v]
+        candidates = weights.get((min(a, b), max(a, b)), [])
+        for k, w in enumerate(candidates):
+            if abs(w - e.weight_px) <= weight_tol * e.weight_px:
+                matched_edges += 1
+                candidates.pop(k)
+                break
+    return Fidelity(
+        ours.n_vertices, ref.n_vertices, ours.n_edges, ref.n_edges, len(match), matched_edges
+    )

@@ -1,0 +1,272 @@
+"""Stage 1: read a ROS map_server map (YAML + image) or a bare image into cell classes."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import yaml
+
+from .graph import MapInfo
+
+FREE, UNKNOWN, OCCUPIED = 0, 1, 2
+
+# ROS map_server's defaults for bare images (and for YAML keys it makes optional).
+DEFAULT_OCCUPIED_THRESH = 0.65
+DEFAULT_FREE_THRESH = 0.196
+DEFAULT_RESOLUTION = 0.05
+
+# Refuse maps that would not fit the documented memory bound (see docs/extraction.md):
+# the pipeline holds about 12 bytes per pixel of the cropped region, 4 of the full map.
+MAX_PIXELS = 100_000_000
+
+IMAGE_SUFFIXES = (".pgm", ".png", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff", ".ppm")
+
+
+class MapLoadError(ValueError):
+    """A map file that cannot be read; the message names the file and the problem."""
+
+
+@dataclass
+class GridMap:
+    """Cell classes (FREE/UNKNOWN/OCCUPIED, uint8) plus the map metadata."""
+
+    classes: np.ndarray
+    info: MapInfo
+    source: str
+
+    @property
+    def free(self) -> np.ndarray:
+        return self.classes == FREE
+
+
+def classify(
+    grey: np.ndarray,
+    *,
+    negate: bool = False,
+    occupied_thresh: float = DEFAULT_OCCUPIED_THRESH,
+    free_thresh: float = DEFAULT_FREE_THRESH,
+    mode: str = "trinary",
+    min_unknown: int | None = None,
+    max_unknown: int | None = None,
+) -> np.ndarray:
+    """Classify a greyscale image (uint8) into FREE/UNKNOWN/OCCUPIED.
+
+    map_server's rule: p = (255 - v) / 255 (or v / 255 with negate); occupied if
+    p > occupied_thresh, free if p < free_thresh, unknown otherwise. With
+    EVG-THIN's ``min_unknown``/``max_unknown`` given instead: occupied
+    0..min-1, unknown min..max, free max+1..255. ``mode: raw`` reads values as
+    occupancy percentages p = v / 100 (values above 100 are unknown).
+    """
+    grey = np.asarray(grey)
+    out = np.full(grey.shape, UNKNOWN, dtype=np.uint8)
+    if min_unknown is not None or max_unknown is not None:
+        lo = 1 if min_unknown is None else int(min_unknown)
+        hi = 254 if max_unknown is None else int(max_unknown)
+        if not 1 <= lo <= hi <= 254:
+            raise ValueError(
+                f"min_unknown={lo}, max_unknown={hi}: need 1 <= min_unknown <= max_unknown <= 254"
+            )
+        out[grey < lo] = OCCUPIED
+        out[grey > hi] = FREE
+        return out
+    if mode not in ("trinary", "scale", "raw"):
+        raise ValueError(f"mode={mode!r}: expected one of trinary, scale, raw")
+    if not 0.0 <= free_thresh <= occupied_thresh <= 1.0:
+        raise ValueError(
+            f"free_thresh={free_thresh}, occupied_thresh={occupied_thresh}: "
+            "need 0 <= free_thresh <= occupied_thresh <= 1"
+        )
+    # Integer thresholds on the grey value, same decisions as map_server's float test.
+    values = np.arange(256, dtype=np.float64)
+    if mode == "raw":
+        p = np.where(values <= 100, values / 100.0, np.nan)
+    else:
+        p = values / 255.0 if negate else (255.0 - values) / 255.0
+    table = np.full(256, UNKNOWN, dtype=np.uint8)
+    table[p > occupied_thresh] = OCCUPIED
+    table[p < free_thresh] = FREE
+    return table[grey]
+
+
+def _read_image(path: Path) -> np.ndarray:
+    """Greyscale uint8 of an image file (colour -> mean of channels, as map_server)."""
+    if not path.is_file():
+        raise MapLoadError(f"{path}: no such image file")
+    if path.stat().st_size == 0:
+        raise MapLoadError(f"{path}: file is empty (0 bytes)")
+    if path.stat().st_size > 4 * MAX_PIXELS:
+        raise MapLoadError(f"{path}: {path.stat().st_size} bytes is too large for a map")
+    data = np.fromfile(str(path), dtype=np.uint8)
+    img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    if img is None:
+        raise MapLoadError(f"{path}: not a readable image (expected PGM, PNG, ...)")
+    if img.dtype != np.uint8:
+        img = (
+            (img.astype(np.float64) * 255.0 / float(np.iinfo(img.dtype).max))
+            .round()
+            .astype(np.uint8)
+        )
+    if img.ndim == 3:
+        channels = img[:, :, :3] if img.shape[2] >= 3 else img[:, :, :1]
+        img = channels.mean(axis=2).round().astype(np.uint8)
+    if img.shape[0] * img.shape[1] > MAX_PIXELS:
+        raise MapLoadError(
+            f"{path}: {img.shape[1]}x{img.shape[0]} px exceeds the limit of {MAX_PIXELS} px; "
+            "crop or downsample the map"
+        )
+    return img
+
+
+def _check_pixels(shape: tuple[int, ...], source: str) -> None:
+    if len(shape) != 2 or shape[0] < 3 or shape[1] < 3:
+        raise MapLoadError(f"{source}: map must be a 2-D image of at least 3x3 px, got {shape}")
+    if shape[0] * shape[1] > MAX_PIXELS:
+        raise MapLoadError(
+            f"{source}: {shape[1]}x{shape[0]} px exceeds the limit of {MAX_PIXELS} px; "
+            "crop or downsample the map"
+        )
+
+
+def _number(doc: dict, key: str, path: Path, default=None) -> float:
+    if key not in doc:
+        if default is None:
+            raise MapLoadError(f"{path}: missing required field '{key}'")
+        return default
+    value = doc[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MapLoadError(f"{path}: field '{key}' must be a number, got {value!r}")
+    return float(value)
+
+
+def read_map_yaml(path: str | os.PathLike, image: str | None = None) -> tuple[Path, dict]:
+    """Parse a map_server YAML; returns (image path, classification keywords + metadata).
+
+    ``image`` overrides the YAML's image (relative to the YAML's folder), for maps
+    whose YAML names a file that does not exist (patrolling_sim's ctcv).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise MapLoadError(f"{path}: no such map file")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise MapLoadError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(doc, dict):
+        raise MapLoadError(
+            f"{path}: expected a map_server YAML mapping with 'image' and 'resolution'"
+        )
+    name = image if image is not None else doc.get("image")
+    if not isinstance(name, str) or not name:
+        raise MapLoadError(f"{path}: missing required field 'image'")
+    resolution = _number(doc, "resolution", path)
+    if resolution <= 0:
+        raise MapLoadError(f"{path}: field 'resolution' must be > 0, got {resolution}")
+    origin = doc.get("origin", [0.0, 0.0, 0.0])
+    if (
+        not isinstance(origin, (list, tuple))
+        or len(origin) < 2
+        or not all(isinstance(o, (int, float)) and not isinstance(o, bool) for o in origin[:2])
+    ):
+        raise MapLoadError(f"{path}: field 'origin' must be a list [x, y, yaw], got {origin!r}")
+    negate = doc.get("negate", 0)
+    if negate not in (0, 1, True, False):
+        raise MapLoadError(f"{path}: field 'negate' must be 0 or 1, got {negate!r}")
+    mode = doc.get("mode", "trinary")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapLoadError(f"{path}: field 'mode' must be trinary, scale or raw, got {mode!r}")
+    image_path = Path(name) if os.path.isabs(name) else path.parent / name
+    if not image_path.is_file():
+        raise MapLoadError(f"{path}: field 'image' names {image_path}, which does not exist")
+    meta = {
+        "resolution": resolution,
+        "origin": (float(origin[0]), float(origin[1])),
+        "negate": bool(negate),
+        "occupied_thresh": _number(doc, "occupied_thresh", path, DEFAULT_OCCUPIED_THRESH),
+        "free_thresh": _number(doc, "free_thresh", path, DEFAULT_FREE_THRESH),
+        "mode": mode,
+    }
+    return image_path, meta
+
+
+def load_map(
+    source,
+    *,
+    image: str | None = None,
+    resolution: float | None = None,
+    origin: tuple[float, float] | None = None,
+    negate: bool | None = None,
+    occupied_thresh: float | None = None,
+    free_thresh: float | None = None,
+    min_unknown: int | None = None,
+    max_unknown: int | None = None,
+) -> GridMap:
+    """Load ``source`` (map YAML path, image path, or uint8/bool array) as a GridMap.
+
+    Arrays: bool means True = free; uint8 is a greyscale map image. Keyword
+    arguments override the YAML's values; bare images use map_server's defaults
+    and ``resolution`` (default 0.05 m/px).
+    """
+    meta: dict = {
+        "resolution": DEFAULT_RESOLUTION,
+        "origin": (0.0, 0.0),
+        "negate": False,
+        "occupied_thresh": DEFAULT_OCCUPIED_THRESH,
+        "free_thresh": DEFAULT_FREE_THRESH,
+        "mode": "trinary",
+    }
+    image_name = None
+    if isinstance(source, np.ndarray):
+        label = "<array>"
+        _check_pixels(source.shape, label)
+        if source.dtype == bool:
+            classes = np.where(source, FREE, OCCUPIED).astype(np.uint8)
+            grey = None
+        elif source.dtype == np.uint8:
+            grey = source
+        else:
+            raise MapLoadError(f"{label}: expected a bool or uint8 array, got {source.dtype}")
+    else:
+        path = Path(os.fspath(source))
+        label = str(path)
+        if path.suffix.lower() in (".yaml", ".yml"):
+            image_path, yaml_meta = read_map_yaml(path, image)
+            meta.update(yaml_meta)
+        elif path.suffix.lower() in IMAGE_SUFFIXES or path.is_file():
+            image_path = path
+        else:
+            raise MapLoadError(f"{path}: no such map file")
+        grey = _read_image(image_path)
+        image_name = image_path.name
+        _check_pixels(grey.shape, label)
+    for key, value in (
+        ("resolution", resolution),
+        ("negate", negate),
+        ("occupied_thresh", occupied_thresh),
+        ("free_thresh", free_thresh),
+    ):
+        if value is not None:
+            meta[key] = value
+    if origin is not None:
+        meta["origin"] = (float(origin[0]), float(origin[1]))
+    if not float(meta["resolution"]) > 0:
+        raise MapLoadError(f"{label}: resolution must be > 0, got {meta['resolution']}")
+    if grey is not None:
+        try:
+            classes = classify(
+                grey,
+                negate=bool(meta["negate"]),
+                occupied_thresh=float(meta["occupied_thresh"]),
+                free_thresh=float(meta["free_thresh"]),
+                mode=meta["mode"],
+                min_unknown=min_unknown,
+                max_unknown=max_unknown,
+            )
+        except ValueError as exc:
+            raise MapLoadError(f"{label}: {exc}") from None
+    h, w = classes.shape
+    info = MapInfo(w, h, float(meta["resolution"]), meta["origin"], image_name)
+    return GridMap(classes, info, label)

@@ -1,0 +1,283 @@
+"""``extract()``: grid map -> TopoGraph, chaining the stages and timing each one."""
+
+from __future__ import annotations
+
+import difflib
+import os
+import time
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import skeleton as sk_stage
+from . import topology
+from .graph import TopoGraph
+from .load import FREE, UNKNOWN, GridMap, load_map
+from .skeleton import ExtractionError
+
+
+@dataclass
+class Params:
+    """Extraction parameters; EVG-THIN's seven keep their names and meanings.
+
+    Lengths named ``*_m`` are metres (converted with the map's resolution);
+    EVG-THIN's distances are in cells, as in its Table 1.
+    """
+
+    # Loading (override the map YAML; bare images use map_server's defaults)
+    image: str | None = None
+    resolution: float | None = None
+    origin: list[float] | None = None
+    negate: bool | None = None
+    occupied_thresh: float | None = None
+    free_thresh: float | None = None
+    # EVG-THIN: greyscale unknown band (occupied < min_unknown, free > max_unknown)
+    min_unknown: int | None = None
+    max_unknown: int | None = None
+    # Cleaning: blobs smaller than this (m^2) are filled
+    speck_area_m2: float = 0.02
+    hole_area_m2: float = 0.02
+    # EVG-THIN: bleed obstacles by R cells / follow walls at S cells in open areas
+    min_distance: float = 0.0
+    max_distance: float | None = None
+    # EVG-THIN: keep only branches reaching the grid edge or unknown cells
+    pruning: bool = False
+    # EVG-THIN: robot location [x, y] in map metres; robot_close: it must lie in
+    # the clearance disc of some skeleton cell
+    robot_loc: list[float] | None = None
+    robot_close: bool = False
+    # Which free regions: "largest" (not touching the border), "all", "robot"
+    keep: str = "largest"
+    # Spur pruning: dead ends shorter than max(spur_min_m, factor x clearance)
+    spur_min_m: float = 0.5
+    spur_clearance_factor: float = 1.5
+    # Junctions joined by an edge shorter than factor x clearance become one vertex
+    junction_merge_factor: float = 0.0
+    # Optional subdivision of long edges with degree-2 vertices
+    max_edge_length_m: float | None = None
+    # Bearing of an edge is measured this many pixels along its route
+    direction_lookahead: int = 5
+    # Free-form note kept in configs
+    description: str = ""
+
+    @classmethod
+    def names(cls) -> list[str]:
+        return [f.name for f in fields(cls)]
+
+
+KEEP_CHOICES = ("largest", "all", "robot")
+
+
+def _unknown_key(key: str, where: str) -> ValueError:
+    close = difflib.get_close_matches(key, Params.names(), n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    return ValueError(
+        f"{where}: unknown parameter '{key}'{hint} (known: {', '.join(Params.names())})"
+    )
+
+
+def make_params(config=None, **overrides) -> Params:
+    """Params from a YAML path or dict, then keyword overrides; checks names and values."""
+    values: dict = {}
+    where = "parameters"
+    if config is not None:
+        if isinstance(config, (str, os.PathLike)):
+            where = str(config)
+            path = Path(config)
+            if not path.is_file():
+                raise ValueError(f"{path}: no such config file")
+            try:
+                doc = yaml.safe_load(path.read_text())
+            except yaml.YAMLError as exc:
+                raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+            if doc is None:
+                doc = {}
+            if not isinstance(doc, dict):
+                raise ValueError(f"{path}: expected a mapping of parameter: value")
+            values.update(doc)
+        elif isinstance(config, dict):
+            values.update(config)
+        elif isinstance(config, Params):
+            values.update(asdict(config))
+        else:
+            raise ValueError(
+                f"config must be a YAML path, a dict or Params, got {type(config).__name__}"
+            )
+    for key in values:
+        if key not in Params.names():
+            raise _unknown_key(key, where)
+    for key in overrides:
+        if key not in Params.names():
+            raise _unknown_key(key, "extract()")
+    values.update(overrides)
+    params = Params(**values)
+    _check(params, where)
+    return params
+
+
+def _check(p: Params, where: str) -> None:
+    def number(name: str, positive: bool = False, allow_none: bool = False) -> None:
+        value = getattr(p, name)
+        if value is None and allow_none:
+            return
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f"{where}: '{name}' must be a number, got {value!r}")
+        if value < 0 or (positive and value == 0):
+            raise ValueError(
+                f"{where}: '{name}' must be {'> 0' if positive else '>= 0'}, got {value}"
+            )
+
+    for name in (
+        "speck_area_m2",
+        "hole_area_m2",
+        "min_distance",
+        "spur_min_m",
+        "spur_clearance_factor",
+        "junction_merge_factor",
+    ):
+        number(name)
+    number("max_distance", positive=True, allow_none=True)
+    number("max_edge_length_m", positive=True, allow_none=True)
+    number("resolution", positive=True, allow_none=True)
+    if not isinstance(p.direction_lookahead, int) or p.direction_lookahead < 1:
+        raise ValueError(f"{where}: 'direction_lookahead' must be an integer >= 1")
+    if p.keep not in KEEP_CHOICES:
+        raise ValueError(
+            f"{where}: 'keep' must be one of {', '.join(KEEP_CHOICES)}, got {p.keep!r}"
+        )
+    for name in ("robot_loc", "origin"):
+        value = getattr(p, name)
+        if value is not None and (
+            not isinstance(value, (list, tuple))
+            or len(value) < 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value[:2])
+        ):
+            raise ValueError(f"{where}: '{name}' must be [x, y] in metres, got {value!r}")
+    if p.keep == "robot" and p.robot_loc is None:
+        raise ValueError(f"{where}: keep: robot needs robot_loc: [x, y]")
+
+
+@dataclass
+class Extraction:
+    """Result of :func:`extract`: the graph, the final skeleton, each stage's output and time."""
+
+    graph: TopoGraph
+    skeleton: np.ndarray  # bool, full map
+    grid: GridMap  # cleaned classes and metadata
+    params: Params
+    timings: dict[str, float] = field(default_factory=dict)
+    stages: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def extract(source, config=None, **params) -> Extraction:
+    """Extract the topological graph of a grid map.
+
+    ``source``: a ROS map YAML, an image path (PGM/PNG/...) or a numpy array
+    (uint8 greyscale, or bool with True = free); ``config``: a YAML path or a
+    dict of :class:`Params`; keyword arguments override both.
+    """
+    p = make_params(config, **params)
+    timings: dict[str, float] = {}
+    stages: dict[str, np.ndarray] = {}
+    t0 = time.perf_counter()
+
+    grid = load_map(
+        source,
+        image=p.image,
+        resolution=p.resolution,
+        origin=tuple(p.origin) if p.origin is not None else None,
+        negate=p.negate,
+        occupied_thresh=p.occupied_thresh,
+        free_thresh=p.free_thresh,
+        min_unknown=p.min_unknown,
+        max_unknown=p.max_unknown,
+    )
+    stages["classes"] = grid.classes
+    t1 = time.perf_counter()
+    timings["load"] = t1 - t0
+
+    res = grid.info.resolution
+    px_area = res * res
+    classes = sk_stage.clean_specks(
+        grid.classes, int(round(p.speck_area_m2 / px_area)), int(round(p.hole_area_m2 / px_area))
+    )
+    free = classes == FREE
+    if not free.any():
+        raise ExtractionError(f"{grid.source}: the map has no free space")
+    stages["cleaned"] = classes
+    t2 = time.perf_counter()
+    timings["clean"] = t2 - t1
+
+    dist = sk_stage.clearance(free)
+    robot_px = None
+    if p.robot_loc is not None:
+        c, r = grid.info.to_pixels(p.robot_loc[0], p.robot_loc[1])
+        robot_px = (int(round(float(c))), int(round(float(r))))
+    keep = "robot" if (p.robot_loc is not None and p.keep == "largest") else p.keep
+    try:
+        region = sk_stage.select_region(free, dist, p.min_distance, keep, robot_px)
+    except ExtractionError as exc:
+        raise ExtractionError(f"{grid.source}: {exc}") from None
+    thin = sk_stage.thin(region, dist, p.max_distance)
+    stages["thinned"] = sk_stage.uncrop(thin, region, free.shape)
+    t3 = time.perf_counter()
+    timings["skeleton"] = t3 - t2
+
+    thin = sk_stage.remove_clusters(thin, region, dist)
+    t4 = time.perf_counter()
+    timings["clusters"] = t4 - t3
+
+    label, reps = topology.detect_vertices(thin)
+    t5 = time.perf_counter()
+    timings["vertices"] = t5 - t4
+
+    skel = topology.trace_branches(thin, label, reps, region.top, region.left)
+    is_exit = None
+    if p.pruning:
+        is_exit = _exit_test(classes)
+    skel, removed = topology.prune_spurs(
+        skel, dist, p.spur_min_m / res, p.spur_clearance_factor, is_exit=is_exit
+    )
+    skel = topology.merge_close_junctions(skel, dist, p.junction_merge_factor)
+    skel = topology.split_loops(skel)
+    if p.max_edge_length_m is not None:
+        skel = topology.subdivide(skel, p.max_edge_length_m / res)
+    skel = topology.split_crowded(skel)
+    graph = topology.to_graph(skel, grid.info, p.direction_lookahead)
+    skeleton = sk_stage.uncrop(thin, region, free.shape)
+    if len(removed):
+        skeleton[removed[:, 1], removed[:, 0]] = False
+    if p.robot_close and robot_px is not None:
+        _check_robot_close(skeleton, dist, robot_px, grid.source)
+    t6 = time.perf_counter()
+    timings["edges"] = t6 - t5
+    timings["total"] = t6 - t0
+    stages["skeleton"] = skeleton
+    grid = GridMap(classes, grid.info, grid.source)
+    return Extraction(graph, skeleton, grid, p, timings, stages)
+
+
+def _exit_test(classes: np.ndarray):
+    """EVG-THIN's exits: cells 8-adjacent to the grid edge or to an unknown cell."""
+    h, w = classes.shape
+    unknown = classes == UNKNOWN
+
+    def is_exit(pixel: tuple[int, int]) -> bool:
+        c, r = int(pixel[0]), int(pixel[1])
+        if r <= 1 or c <= 1 or r >= h - 2 or c >= w - 2:
+            return True
+        return bool(unknown[r - 2 : r + 3, c - 2 : c + 3].any())
+
+    return is_exit
+
+
+def _check_robot_close(skeleton: np.ndarray, dist: np.ndarray, robot_px, source: str) -> None:
+    rows, cols = np.nonzero(skeleton)
+    d = np.hypot(cols - robot_px[0], rows - robot_px[1])
+    if not (d <= dist[rows, cols]).any():
+        raise ExtractionError(
+            f"{source}: robot_close: the robot at pixel {robot_px} lies in the clearance disc "
+            "of no skeleton cell; move robot_loc or turn robot_close off"
+        )

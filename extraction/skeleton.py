@@ -1,0 +1,199 @@
+"""Stages 2-4: clean specks, EVG-THIN-style skeleton of one free region, cluster removal.
+
+Each function is pure: it takes numpy arrays and returns new ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from . import kernels
+from .load import FREE, OCCUPIED, UNKNOWN
+
+
+class ExtractionError(ValueError):
+    """The map cannot yield a graph (no free space, robot outside, ...)."""
+
+
+def clean_specks(classes: np.ndarray, speck_area_px: int, hole_area_px: int) -> np.ndarray:
+    """Fill non-free specks and free holes smaller than the given areas (8-connected).
+
+    Specks (occupied or unknown blobs smaller than ``speck_area_px``) become FREE;
+    free holes smaller than ``hole_area_px`` become OCCUPIED. Returns a new array.
+    """
+    out = classes.copy()
+    if speck_area_px > 0:
+        blocked = (classes != FREE).astype(np.uint8)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(blocked, connectivity=8)
+        small = np.zeros(n, dtype=bool)
+        small[1:] = stats[1:, cv2.CC_STAT_AREA] < speck_area_px
+        out[small[labels]] = FREE
+    if hole_area_px > 0:
+        free = (out == FREE).astype(np.uint8)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=8)
+        small = np.zeros(n, dtype=bool)
+        small[1:] = stats[1:, cv2.CC_STAT_AREA] < hole_area_px
+        out[small[labels]] = OCCUPIED
+    return out
+
+
+def clearance(free: np.ndarray) -> np.ndarray:
+    """Euclidean distance (px, float32) of every free pixel to the nearest non-free one.
+
+    Pixels outside the image count as free, as in EVG-THIN (off-grid is not an obstacle).
+    """
+    padded = cv2.copyMakeBorder(free.astype(np.uint8), 1, 1, 1, 1, cv2.BORDER_REPLICATE)
+    dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return dist[1:-1, 1:-1]
+
+
+@dataclass
+class Region:
+    """The free region the skeleton is computed on, as a crop of the full map."""
+
+    mask: np.ndarray  # bool, cropped, padded by 1 px
+    top: int  # full-map row of mask[1, :]
+    left: int  # full-map col of mask[:, 1]
+
+
+def select_region(
+    free: np.ndarray,
+    dist: np.ndarray,
+    min_distance: float = 0.0,
+    keep: str = "largest",
+    robot_loc: tuple[int, int] | None = None,
+) -> Region:
+    """Bleed obstacles by ``min_distance`` px and choose the free region(s) to skeletonise.
+
+    ``keep``: ``"largest"`` (largest region not touching the image border, or the
+    largest of all if every region touches it), ``"all"``, or ``"robot"`` (the
+    region containing ``robot_loc`` = (col, row), else the nearest one).
+    """
+    usable = free & (dist > min_distance) if min_distance > 0 else free.copy()
+    if not usable.any():
+        raise ExtractionError(
+            "no free space left"
+            + (
+                f" after bleeding obstacles by min_distance={min_distance:g} px"
+                if min_distance
+                else ""
+            )
+        )
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(usable.astype(np.uint8), connectivity=8)
+    h, w = free.shape
+    if keep == "all":
+        chosen = usable
+    else:
+        if keep == "robot":
+            if robot_loc is None:
+                raise ExtractionError("keep='robot' needs robot_loc")
+            col, row = robot_loc
+            if not (0 <= row < h and 0 <= col < w):
+                raise ExtractionError(f"robot_loc {robot_loc} is outside the {w}x{h} px map")
+            label = labels[row, col]
+            if label == 0:
+                rows, cols = np.nonzero(usable)
+                k = int(np.argmin((rows - row) ** 2 + (cols - col) ** 2))
+                label = labels[rows[k], cols[k]]
+        else:
+            x, y, bw, bh, area = (stats[1:, i] for i in range(5))
+            touches = (x == 0) | (y == 0) | (x + bw == w) | (y + bh == h)
+            candidates = np.where(~touches, area, -1)
+            if candidates.max() < 0:
+                candidates = area
+            label = 1 + int(np.argmax(candidates))
+        chosen = labels == label
+    rows = np.flatnonzero(chosen.any(axis=1))
+    cols = np.flatnonzero(chosen.any(axis=0))
+    top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    mask = np.pad(chosen[top:bottom, left:right], 1)
+    return Region(mask, int(top), int(left))
+
+
+def ridge_anchors(dist: np.ndarray, min_clearance: float, max_gradient: float) -> np.ndarray:
+    """Medial-axis pixels of a distance map: the ends a skeleton must reach.
+
+    A pixel is a ridge pixel if its clearance is a maximum across some direction
+    (strictly above the pixel behind, at least the pixel ahead: one pixel wide
+    on flat two-pixel ridges) and the central-difference gradient of the
+    clearance is at most ``max_gradient`` (1 on a slope, ~0 between parallel
+    walls, 0.71 on the bisector of a right-angle corner), so that shallow wall
+    kinks do not sprout branches. Clearance must be >= ``min_clearance``.
+    """
+    d = np.pad(dist.astype(np.float32), 1, mode="edge")
+    h, w = dist.shape
+
+    def at(dr: int, dc: int) -> np.ndarray:
+        return d[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+
+    centre = at(0, 0)
+    ridge = np.zeros((h, w), dtype=bool)
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        ridge |= (centre > at(-dr, -dc)) & (centre >= at(dr, dc))
+    gx = (at(0, 1) - at(0, -1)) * 0.5
+    gy = (at(1, 0) - at(-1, 0)) * 0.5
+    return ridge & (gx * gx + gy * gy <= max_gradient * max_gradient) & (centre >= min_clearance)
+
+
+def thin(
+    region: Region,
+    dist: np.ndarray,
+    max_distance: float | None = None,
+    anchor_clearance: float = 2.0,
+    anchor_gradient: float = 0.8,
+) -> np.ndarray:
+    """Distance-ordered homotopic thinning of a region; returns the padded uint8 skeleton.
+
+    Medial-axis anchors (:func:`ridge_anchors`) are never removed, so branches
+    reach room corners and dead ends as a medial axis does. With
+    ``max_distance`` S, pixels farther than S + 1.5 from obstacles are cut out
+    (open areas become holes) and pixels at distance >= S are kept, so the
+    skeleton follows the walls at distance S there (EVG-THIN's behaviour).
+    """
+    h, w = region.mask.shape
+    crop = np.zeros((h, w), dtype=np.float32)
+    crop[1:-1, 1:-1] = dist[region.top : region.top + h - 2, region.left : region.left + w - 2]
+    mask = region.mask
+    protect = mask & ridge_anchors(crop, anchor_clearance, anchor_gradient)
+    if max_distance is not None and np.isfinite(max_distance):
+        mask = mask & (crop < max_distance + 1.5)
+        protect = (protect & mask) | (mask & (crop >= max_distance))
+    skeleton, _ = kernels.thin_ordered(mask, crop, protect)
+    # Anchors did their job (branches reach them); drop the ones left redundant.
+    final_protect = None if max_distance is None else (skeleton > 0) & (crop >= max_distance)
+    skeleton, _ = kernels.thin_ordered(skeleton, crop, final_protect)
+    return skeleton
+
+
+def remove_clusters(skeleton: np.ndarray, region: Region, dist: np.ndarray) -> np.ndarray:
+    """Stage 4: no 2x2 block remains; connectivity unchanged (padded arrays)."""
+    h, w = skeleton.shape
+    crop = np.zeros((h, w), dtype=np.float32)
+    crop[1:-1, 1:-1] = dist[region.top : region.top + h - 2, region.left : region.left + w - 2]
+    return kernels.remove_clusters(skeleton, region.mask, crop)
+
+
+def uncrop(padded: np.ndarray, region: Region, shape: tuple[int, int]) -> np.ndarray:
+    """The full-map bool image of a padded crop."""
+    out = np.zeros(shape, dtype=bool)
+    h, w = padded.shape
+    out[region.top : region.top + h - 2, region.left : region.left + w - 2] = padded[1:-1, 1:-1] > 0
+    return out
+
+
+__all__ = [
+    "FREE",
+    "OCCUPIED",
+    "UNKNOWN",
+    "ExtractionError",
+    "Region",
+    "clean_specks",
+    "clearance",
+    "remove_clusters",
+    "select_region",
+    "thin",
+    "uncrop",
+]

@@ -1,0 +1,361 @@
+"""Stages 5-6: vertices (dead ends, junctions) and edges traced along the skeleton.
+
+The working representation is a list of :class:`Branch` (vertex ids at both
+ends and the pixel path); pruning and subdivision edit that list, and
+:func:`to_graph` turns it into a TopoGraph with compass directions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from . import kernels
+from .graph import MapInfo, TopoGraph, build_graph, path_length
+from .tables import POPCOUNT, neighbour_codes
+
+
+@dataclass
+class Branch:
+    u: int
+    v: int
+    path: np.ndarray  # (k, 2) int (col, row), from u's pixel to v's pixel
+
+    @property
+    def length(self) -> float:
+        return path_length(self.path)[1]
+
+
+@dataclass
+class Skeleton:
+    """Vertices and branches of a skeleton, in full-map pixel coordinates."""
+
+    positions: list[tuple[int, int]]  # (col, row) per vertex
+    branches: list[Branch]
+    vertex_pixels: list[np.ndarray]  # per vertex, (k, 2) (col, row) of its pixel cluster
+
+    def degrees(self) -> np.ndarray:
+        deg = np.zeros(len(self.positions), dtype=np.int64)
+        for b in self.branches:
+            deg[b.u] += 1
+            deg[b.v] += 1
+        return deg
+
+
+def detect_vertices(skeleton: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex labelling of a padded 0/1 skeleton (Algorithm 1 of the paper).
+
+    Dead ends have one skeleton neighbour, junctions three or more; 8-adjacent
+    junction pixels form one vertex; a component with no such pixel (a bare
+    loop) gets a vertex at its first pixel in raster order; an isolated pixel
+    is a vertex of degree 0. Returns (label image int32, -1 = not a vertex,
+    representative flat pixel index per vertex).
+    """
+    sk = skeleton > 0
+    count = POPCOUNT[neighbour_codes(sk)]
+    special = sk & (count != 2)
+    n_lab, lab = cv2.connectedComponents(special.astype(np.uint8), connectivity=8)
+    # Junction pixels cluster together; dead ends and isolated pixels are their own.
+    label = (lab - 1).astype(np.int32)
+    n_vertices = n_lab - 1
+    # Bare loops: skeleton components without any vertex pixel.
+    n_comp, comp = cv2.connectedComponents(sk.astype(np.uint8), connectivity=8)
+    has_vertex = np.zeros(n_comp, dtype=bool)
+    has_vertex[comp[special]] = True
+    has_vertex[0] = True
+    flat_comp = comp.ravel()
+    if not has_vertex.all():
+        order = np.flatnonzero(sk.ravel())
+        first = np.full(n_comp, -1, dtype=np.int64)
+        comps_in_order = flat_comp[order]
+        # first pixel (raster order) of each component
+        uniq, idx = np.unique(comps_in_order, return_index=True)
+        first[uniq] = order[idx]
+        for c in np.flatnonzero(~has_vertex):
+            label.ravel()[first[c]] = n_vertices
+            n_vertices += 1
+    label[~sk] = -1
+    # Representative: the cluster pixel nearest the cluster's centroid.
+    flat = np.flatnonzero(label.ravel() >= 0)
+    ids = label.ravel()[flat]
+    w = skeleton.shape[1]
+    rows, cols = flat // w, flat % w
+    cnt = np.bincount(ids, minlength=n_vertices)
+    mr = np.bincount(ids, rows, minlength=n_vertices) / cnt
+    mc = np.bincount(ids, cols, minlength=n_vertices) / cnt
+    d2 = (rows - mr[ids]) ** 2 + (cols - mc[ids]) ** 2
+    order = np.lexsort((flat, d2, ids))
+    first_of_id = np.flatnonzero(np.r_[True, ids[order][1:] != ids[order][:-1]])
+    reps = flat[order][first_of_id]
+    return label, reps
+
+
+def trace_branches(
+    skeleton: np.ndarray, label: np.ndarray, reps: np.ndarray, top: int, left: int
+) -> Skeleton:
+    """Follow every branch from vertex to vertex (padded arrays; output in map pixels)."""
+    w = skeleton.shape[1]
+    sk = (skeleton > 0).astype(np.uint8)
+    vertex_flat = np.flatnonzero(label.ravel() >= 0)
+    starts, ends, flat_path, offsets = kernels.walk_chains(sk, label, vertex_flat)
+    lab_flat = label.ravel()
+
+    def to_map(idx: np.ndarray) -> np.ndarray:
+        return np.stack([idx % w - 1 + left, idx // w - 1 + top], axis=1).astype(np.int64)
+
+    rep_px = to_map(reps)
+    branches: list[Branch] = []
+    for k in range(len(starts)):
+        seg = flat_path[offsets[k] : offsets[k + 1]]
+        u = int(lab_flat[seg[0]])
+        v = int(lab_flat[seg[-1]])
+        pts = to_map(seg)
+        # Routes run from representative pixel to representative pixel.
+        if seg[0] != reps[u]:
+            pts = np.vstack([rep_px[u : u + 1], pts])
+        if seg[-1] != reps[v]:
+            pts = np.vstack([pts, rep_px[v : v + 1]])
+        branches.append(Branch(u, v, pts))
+    ids = lab_flat[vertex_flat]
+    order = np.argsort(ids, kind="stable")
+    splits = np.flatnonzero(np.diff(ids[order])) + 1
+    vertex_pixels = [to_map(vertex_flat[order][s]) for s in np.split(np.arange(len(order)), splits)]
+    positions = [(int(c), int(r)) for c, r in rep_px]
+    return Skeleton(positions, branches, vertex_pixels)
+
+
+def _merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
+    """Replace the two branches at degree-2 vertex ``vid`` by one (in place)."""
+    idx = [i for i, b in enumerate(sk.branches) if b.u == vid or b.v == vid]
+    if len(idx) != 2 or idx[0] == idx[1]:
+        return
+    a, b = sk.branches[idx[0]], sk.branches[idx[1]]
+    pa = a.path if a.v == vid else a.path[::-1]  # ... -> vid
+    pb = b.path if b.u == vid else b.path[::-1]  # vid -> ...
+    start = a.u if a.v == vid else a.v
+    end = b.v if b.u == vid else b.u
+    if start == end and start != vid:
+        # merging would create a self-loop: vid stays as the loop's midway vertex
+        return
+    merged = Branch(start, end, np.vstack([pa, pb[1:]]))
+    for i in sorted(idx, reverse=True):
+        sk.branches.pop(i)
+    sk.branches.append(merged)
+    keep[vid] = False
+
+
+def prune_spurs(
+    sk: Skeleton,
+    dist: np.ndarray,
+    min_length_px: float,
+    clearance_factor: float,
+    is_exit=None,
+    max_rounds: int = 20,
+) -> tuple[Skeleton, np.ndarray]:
+    """Remove dead-end branches shorter than max(min_length_px, factor x clearance).
+
+    Clearance is the distance to the nearest obstacle at the branch's junction
+    end. A branch whose both ends are dead ends (a whole component) is kept.
+    With ``is_exit`` (callable on a (col, row) pixel), dead ends that are not
+    exits are removed whatever their length (EVG-THIN's ``pruning``). Returns
+    the new skeleton and the pixels removed (k, 2).
+    """
+    keep = np.ones(len(sk.positions), dtype=bool)
+    removed: list[np.ndarray] = []
+    for _ in range(max_rounds):
+        deg = sk.degrees()
+        # short dead-end branches, grouped by the junction they hang from
+        by_junction: dict[int, list[int]] = {}
+        for i, b in enumerate(sk.branches):
+            du, dv = deg[b.u], deg[b.v]
+            if (du == 1) == (dv == 1):
+                continue
+            end, junction = (b.u, b.v) if du == 1 else (b.v, b.u)
+            c, r = sk.positions[junction]
+            limit = max(min_length_px, clearance_factor * float(dist[r, c]))
+            short = b.length < limit
+            if is_exit is not None:
+                short = short or not is_exit(sk.positions[end])
+            if short:
+                by_junction.setdefault(junction, []).append(i)
+        drop: list[int] = []
+        for junction, spurs in by_junction.items():
+            # all of a fork's short spurs go together (a corridor end's two corner
+            # spurs), but a junction keeps at least one branch
+            if len(spurs) >= deg[junction]:
+                spurs = sorted(spurs, key=lambda i: sk.branches[i].length)[:-1]
+            drop.extend(spurs)
+        if not drop:
+            break
+        junctions = []
+        for i in sorted(drop, reverse=True):
+            b = sk.branches.pop(i)
+            end = b.u if deg[b.u] == 1 else b.v
+            junction = b.v if end == b.u else b.u
+            keep[end] = False
+            pts = b.path
+            jpix = sk.vertex_pixels[junction]
+            on_junction = (pts[:, None, :] == jpix[None, :, :]).all(axis=2).any(axis=1)
+            removed.append(pts[~on_junction])
+            junctions.append(junction)
+        deg = sk.degrees()
+        for j in set(junctions):
+            if deg[j] == 2:
+                _merge_through(sk, j, keep)
+    return _renumber(sk, keep), (np.vstack(removed) if removed else np.zeros((0, 2), np.int64))
+
+
+def merge_close_junctions(sk: Skeleton, dist: np.ndarray, factor: float) -> Skeleton:
+    """Contract edges between two junctions shorter than ``factor`` x their clearance.
+
+    A crossing of two corridors thins into two 3-way junctions a few pixels
+    apart; this makes it one 4-way vertex at the middle of the short edge. Pairs
+    joined by more than one edge, or whose merged degree would exceed 8, stay.
+    """
+    if factor <= 0:
+        return sk
+    positions = list(sk.positions)
+    pixels = list(sk.vertex_pixels)
+    branches = list(sk.branches)
+    keep = np.ones(len(positions), dtype=bool)
+    while True:
+        deg = np.zeros(len(positions), dtype=np.int64)
+        pair_count: dict[tuple[int, int], int] = {}
+        for b in branches:
+            deg[b.u] += 1
+            deg[b.v] += 1
+            key = (min(b.u, b.v), max(b.u, b.v))
+            pair_count[key] = pair_count.get(key, 0) + 1
+        best, best_len = -1, np.inf
+        for i, b in enumerate(branches):
+            if b.u == b.v or deg[b.u] < 3 or deg[b.v] < 3 or deg[b.u] + deg[b.v] - 2 > 8:
+                continue
+            if pair_count[(min(b.u, b.v), max(b.u, b.v))] > 1:
+                continue
+            (cu, ru), (cv, rv) = positions[b.u], positions[b.v]
+            limit = factor * max(float(dist[ru, cu]), float(dist[rv, cv]))
+            if b.length < limit and b.length < best_len:
+                best, best_len = i, b.length
+        if best < 0:
+            break
+        b = branches.pop(best)
+        mid = len(b.path) // 2
+        m_px = (int(b.path[mid, 0]), int(b.path[mid, 1]))
+        to_u = b.path[: mid + 1][::-1]  # mid -> u
+        to_v = b.path[mid:]  # mid -> v
+        u, v = b.u, b.v
+        for i, o in enumerate(branches):
+            path = o.path
+            if o.u in (u, v):
+                lead = to_u if o.u == u else to_v
+                path = np.vstack([lead, path[1:]])
+            if o.v in (u, v):
+                tail = (to_u if o.v == u else to_v)[::-1]
+                path = np.vstack([path[:-1], tail])
+            branches[i] = Branch(u if o.u in (u, v) else o.u, u if o.v in (u, v) else o.v, path)
+        positions[u] = m_px
+        pixels[u] = np.vstack([pixels[u], pixels[v], b.path])
+        keep[v] = False
+    return _renumber(Skeleton(positions, branches, pixels), keep)
+
+
+def _renumber(sk: Skeleton, keep: np.ndarray) -> Skeleton:
+    new_id = np.cumsum(keep) - 1
+    positions = [p for p, k in zip(sk.positions, keep, strict=True) if k]
+    pixels = [p for p, k in zip(sk.vertex_pixels, keep, strict=True) if k]
+    branches = [Branch(int(new_id[b.u]), int(new_id[b.v]), b.path) for b in sk.branches]
+    return Skeleton(positions, branches, pixels)
+
+
+def split_loops(sk: Skeleton) -> Skeleton:
+    """Insert a vertex midway along every branch that returns to its own vertex."""
+    out: list[Branch] = []
+    positions = list(sk.positions)
+    pixels = list(sk.vertex_pixels)
+    for b in sk.branches:
+        if b.u != b.v:
+            out.append(b)
+            continue
+        mid = len(b.path) // 2
+        m = len(positions)
+        positions.append((int(b.path[mid, 0]), int(b.path[mid, 1])))
+        pixels.append(b.path[mid : mid + 1])
+        out.append(Branch(b.u, m, b.path[: mid + 1]))
+        out.append(Branch(m, b.v, b.path[mid:]))
+    return Skeleton(positions, out, pixels)
+
+
+def subdivide(sk: Skeleton, max_edge_length_px: float) -> Skeleton:
+    """Split branches longer than ``max_edge_length_px`` into equal parts (degree-2 vertices)."""
+    out: list[Branch] = []
+    positions = list(sk.positions)
+    pixels = list(sk.vertex_pixels)
+    for b in sk.branches:
+        length = b.length
+        parts = int(np.ceil(length / max_edge_length_px)) if length > max_edge_length_px else 1
+        parts = min(parts, max(1, len(b.path) - 1))
+        if parts == 1:
+            out.append(b)
+            continue
+        steps = np.abs(np.diff(b.path, axis=0))
+        seg = np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0)
+        cum = np.r_[0.0, np.cumsum(seg)]
+        cuts = [int(np.argmin(np.abs(cum - length * k / parts))) for k in range(1, parts)]
+        prev_vertex, prev_idx = b.u, 0
+        for cut in cuts:
+            if cut <= prev_idx or cut >= len(b.path) - 1:
+                continue
+            m = len(positions)
+            positions.append((int(b.path[cut, 0]), int(b.path[cut, 1])))
+            pixels.append(b.path[cut : cut + 1])
+            out.append(Branch(prev_vertex, m, b.path[prev_idx : cut + 1]))
+            prev_vertex, prev_idx = m, cut
+        out.append(Branch(prev_vertex, b.v, b.path[prev_idx:]))
+    return Skeleton(positions, out, pixels)
+
+
+def split_crowded(sk: Skeleton) -> Skeleton:
+    """Give a vertex with more than 8 branches a twin one pixel away, joined by a short edge."""
+    deg = sk.degrees()
+    if deg.max(initial=0) <= 8:
+        return sk
+    positions = list(sk.positions)
+    pixels = list(sk.vertex_pixels)
+    branches = list(sk.branches)
+    for vid in np.flatnonzero(deg > 8):
+        c, r = positions[vid]
+        cluster = pixels[vid]
+        others = [tuple(p) for p in cluster if (p[0], p[1]) != (c, r)]
+        twin_px = others[0] if others else (c, r)
+        mine = [i for i, b in enumerate(branches) if vid in (b.u, b.v)]
+
+        # move the branches leaving on the far side (by bearing) to the twin
+        def bearing(i: int, vid: int = vid, c: int = c, r: int = r) -> float:
+            b = branches[i]
+            p = b.path if b.u == vid else b.path[::-1]
+            q = p[min(5, len(p) - 1)]
+            return float(np.arctan2(q[0] - c, -(q[1] - r)))
+
+        mine.sort(key=bearing)
+        t = len(positions)
+        positions.append((int(twin_px[0]), int(twin_px[1])))
+        pixels.append(np.array([twin_px]))
+        for i in mine[7:]:
+            b = branches[i]
+            if b.u == vid:
+                branches[i] = Branch(t, b.v, np.vstack([[twin_px], b.path]))
+            else:
+                branches[i] = Branch(b.u, t, np.vstack([b.path, [twin_px]]))
+        branches.append(Branch(vid, t, np.array([[c, r], twin_px])))
+    return split_crowded(Skeleton(positions, branches, pixels))
+
+
+def to_graph(sk: Skeleton, map_info: MapInfo, direction_lookahead: int = 5) -> TopoGraph:
+    return build_graph(
+        sk.positions,
+        [(b.u, b.v, b.path) for b in sk.branches],
+        map_info,
+        direction_lookahead=direction_lookahead,
+    )

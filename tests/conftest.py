@@ -1,0 +1,22 @@
+"""Shared pytest fixtures."""
+
+from pathlib import Path
+
+import pytest
+
+ANCHORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim"
+
+
+@pytest.fixture(scope="session")
+def anchors_dir() -> Path:
+    """patrolling_sim's anchor copy (maps/, MSP/, params/); skips when it is missing."""
+    if not (ANCHORS_DIR / "maps").is_dir():
+        pytest.skip(f"patrolling_sim anchors not found at {ANCHORS_DIR}")
+    return ANCHORS_DIR
+
+
+@pytest.fixture(scope="session")
+def anchor_maps(anchors_dir: Path) -> list[str]:
+    """Sorted names of the anchor maps that ship a ``<name>/<name>.graph``."""
+    maps = anchors_dir / "maps"
+    return sorted(p.parent.name for p in maps.glob("*/*.graph") if p.stem == p.parent.name)
