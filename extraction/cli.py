@@ -63,6 +63,12 @@ def run(argv: list[str] | None = None) -> str:
     args = build_parser().parse_args(argv)
     if args.output.suffix.lower() not in SUPPORTED_SUFFIXES:
         raise ValueError(f"{args.output}: output must end in .graph or .json")
+    if args.json is not None and args.json.suffix.lower() != ".json":
+        raise ValueError(f"{args.json}: --json output must end in .json")
+    # Check every destination before writing any, so a failure leaves no partial output.
+    for out in (args.output, args.json, args.png):
+        if out is not None and not out.parent.is_dir():
+            raise ValueError(f"{out}: output folder {out.parent} does not exist")
     overrides = _parse_set(args.set)
     if args.resolution is not None:
         overrides["resolution"] = args.resolution

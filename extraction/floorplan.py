@@ -27,12 +27,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import cv2
 import numpy as np
+
+from .atomic import atomic_write_bytes
 
 FREE = 254
 OCCUPIED = 0
@@ -111,7 +112,7 @@ class _Plan:
         return int(self.rng.integers(first, last + 1))
 
     def door(self, along: tuple[int, int], wall: tuple[int, int], horizontal: bool) -> None:
-        """A door through a wall: ``wall`` is the across-range of the wall, ``along`` the room side."""
+        """A door through a wall; ``wall``: the wall's across-range, ``along``: the room's side."""
         width = min(self.rpx(*DOOR_M), along[1] - along[0] - 2)
         a = self.door_offset(along[0], along[1], width)
         if horizontal:
@@ -221,6 +222,8 @@ def _office(p: _Plan) -> None:
     p.band((ry0, ry1), (ix0, ix0 + depth), False, "hi")
     p.band((ry0, ry1), (ix1 - depth, ix1), False, "lo")
     lobby_w = min(p.rpx(7.0, 10.0), (rx1 - rx0) // 2)
+    if lobby_w < p.px(4.0) or rx1 - rx0 < lobby_w + 2 * p.px(3.0):
+        raise _TooSmall("office lobby")
     lx0 = int(p.rng.integers(rx0 + p.px(3.0), rx1 - lobby_w - p.px(3.0) + 1))
     lx1 = lx0 + lobby_w
     p.band((rx0, lx0 - t), (iy1 - depth, iy1), True, "lo")
@@ -262,10 +265,12 @@ def _campus(p: _Plan) -> None:
     end = p.rpx(3.5, 5.0)  # end rooms at both ends of each spine
     sy0, sy1 = iy0 + end + t, iy1 - end - t
     ccw = p.rpx(2.0, 2.5)  # connectors
-    ct0 = sy0 + p.rpx(3.5, 6.0)
-    cb0 = sy1 - p.rpx(3.5, 6.0) - ccw
-    if cb0 - (ct0 + ccw) < p.px(8.0):
+    # Rooms of 3.5-6 m between each end room and its connector, a hall >= 9 m between.
+    offset_max_m = min(6.0, (sy1 - sy0 - 2 * ccw - p.px(9.0)) / 2 * p.res)
+    if offset_max_m < 3.5:
         raise _TooSmall("campus hall")
+    ct0 = sy0 + p.rpx(3.5, offset_max_m)
+    cb0 = sy1 - p.rpx(3.5, offset_max_m) - ccw
     spines: list[tuple[int, int]] = []
     for x0, link_side in ((m, "east"), (p.width - m - wing, "west")):
         x1 = x0 + wing
@@ -382,17 +387,6 @@ def draw_floor(
 # --------------------------------------------------------------------------------------------
 # Output
 # --------------------------------------------------------------------------------------------
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_ros_map(
     image: np.ndarray,
     directory: str | os.PathLike[str],
@@ -403,8 +397,9 @@ def write_ros_map(
     """Write ``name.pgm`` (binary P5) and ``name.yaml`` (ROS map_server) atomically.
 
     Each file goes to a temporary file in ``directory`` first and is then moved
-    into place with ``os.replace``, so a reader never sees half a map. Returns
-    the YAML path.
+    into place with ``os.replace`` (``extraction.atomic``), so a reader never
+    sees half a map; the image is written before the YAML that names it.
+    Returns the YAML path.
     """
     image = np.asarray(image)
     if image.ndim != 2 or image.dtype != np.uint8 or image.size == 0:
@@ -431,8 +426,8 @@ def write_ros_map(
         "occupied_thresh: 0.65\n"
         "free_thresh: 0.196\n"
     )
-    _atomic_write(pgm, encoded.tobytes())
-    _atomic_write(yaml_path, text.encode())
+    atomic_write_bytes(pgm, encoded.tobytes())
+    atomic_write_bytes(yaml_path, text.encode())
     return yaml_path
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -92,6 +93,40 @@ def classify(
     return table[grey]
 
 
+def _header_size(head: bytes) -> tuple[int, int, int] | None:
+    """(width, height, file bytes needed or 0 if unknown) from a PNG or PNM header, else None.
+
+    Read before decoding, so that a small file claiming a huge image (a PNG of
+    zeros compresses ~1000:1) is refused without allocating it.
+    """
+    if head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR" and len(head) >= 24:
+        width, height = struct.unpack(">II", head[16:24])
+        return width, height, 0
+    if len(head) < 2 or head[:1] != b"P" or head[1:2] not in (b"1", b"2", b"3", b"4", b"5", b"6"):
+        return None
+    kind, values, i = head[1:2], [], 2
+    while len(values) < (2 if kind in b"14" else 3):
+        if i >= len(head):
+            return None
+        if head[i : i + 1] == b"#":  # comment to the end of the line
+            i = len(head) if head.find(b"\n", i) < 0 else head.find(b"\n", i) + 1
+        elif head[i : i + 1].isspace():
+            i += 1
+        elif head[i : i + 1].isdigit():
+            j = i
+            while j < len(head) and head[j : j + 1].isdigit():
+                j += 1
+            values.append(int(head[i:j]))
+            i = j
+        else:
+            return None
+    width, height = values[0], values[1]
+    sample = 1 if kind in b"4" or values[-1] < 256 else 2
+    pixel_bytes = {b"4": ((width + 7) // 8) * height, b"5": width * height * sample}
+    pixel_bytes[b"6"] = 3 * width * height * sample
+    return width, height, (i + 1 + pixel_bytes[kind]) if kind in pixel_bytes else 0
+
+
 def _read_image(path: Path) -> np.ndarray:
     """Greyscale uint8 of an image file (colour -> mean of channels, as map_server)."""
     if not path.is_file():
@@ -101,6 +136,19 @@ def _read_image(path: Path) -> np.ndarray:
     if path.stat().st_size > 4 * MAX_PIXELS:
         raise MapLoadError(f"{path}: {path.stat().st_size} bytes is too large for a map")
     data = np.fromfile(str(path), dtype=np.uint8)
+    header = _header_size(data[:4096].tobytes())
+    if header is not None:
+        width, height, needed = header
+        if width * height > MAX_PIXELS:
+            raise MapLoadError(
+                f"{path}: {width}x{height} px exceeds the limit of {MAX_PIXELS} px; "
+                "crop or downsample the map"
+            )
+        if data.size < needed:
+            raise MapLoadError(
+                f"{path}: truncated image: its header says {width}x{height} px, which needs "
+                f"{needed} bytes, but the file has {data.size}"
+            )
     img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
     if img is None:
         raise MapLoadError(f"{path}: not a readable image (expected PGM, PNG, ...)")

@@ -56,10 +56,20 @@ def detect_vertices(skeleton: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sk = skeleton > 0
     count = POPCOUNT[neighbour_codes(sk)]
     special = sk & (count != 2)
-    n_lab, lab = cv2.connectedComponents(special.astype(np.uint8), connectivity=8)
-    # Junction pixels cluster together; dead ends and isolated pixels are their own.
-    label = (lab - 1).astype(np.int32)
-    n_vertices = n_lab - 1
+    n_lab, lab = cv2.connectedComponents((sk & (count > 2)).astype(np.uint8), connectivity=8)
+    # Junction pixels cluster together; dead ends and isolated pixels are their own
+    # (even when 8-adjacent to a junction or to each other).
+    lab = lab.ravel().astype(np.int64) - 1
+    ends = np.flatnonzero((sk & (count < 2)).ravel())
+    lab[ends] = np.arange(n_lab - 1, n_lab - 1 + len(ends))
+    # Number vertices in raster order of their first pixel.
+    on = np.flatnonzero(lab >= 0)
+    _, first = np.unique(lab[on], return_index=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
+    lab[on] = rank[lab[on]]
+    label = lab.reshape(sk.shape).astype(np.int32)
+    n_vertices = len(first)
     # Bare loops: skeleton components without any vertex pixel.
     n_comp, comp = cv2.connectedComponents(sk.astype(np.uint8), connectivity=8)
     has_vertex = np.zeros(n_comp, dtype=bool)

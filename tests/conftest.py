@@ -20,3 +20,14 @@ def anchor_maps(anchors_dir: Path) -> list[str]:
     """Sorted names of the anchor maps that ship a ``<name>/<name>.graph``."""
     maps = anchors_dir / "maps"
     return sorted(p.parent.name for p in maps.glob("*/*.graph") if p.stem == p.parent.name)
+
+
+# Lines that tests want shown after the run (e.g. the fidelity table).
+REPORT: list[str] = []
+
+
+def pytest_terminal_summary(terminalreporter):
+    if REPORT:
+        terminalreporter.section("TopoPatrol report")
+        for line in REPORT:
+            terminalreporter.write_line(line)

@@ -136,7 +136,10 @@ def contract_degree2(graph: PlainGraph) -> PlainGraph:
 
 
 def graph_from_topograph(graph: Any) -> PlainGraph:
-    """A PlainGraph from a TopoGraph (duck-typed: ``vertices[i].col/.row``, ``edges[k].u/.v/.length_px``)."""
+    """A PlainGraph from a TopoGraph.
+
+    Duck-typed: uses ``vertices[i].col/.row`` and ``edges[k].u/.v/.length_px``.
+    """
     vertices = np.array([(v.col, v.row) for v in graph.vertices], dtype=float).reshape(-1, 2)
     edges = [(int(e.u), int(e.v), float(e.length_px)) for e in graph.edges]
     return PlainGraph(vertices, edges)
@@ -538,7 +541,10 @@ def _add_specks(image: np.ndarray, rng: np.random.Generator, centres: np.ndarray
 
 
 def maze_to_files(maze: Maze, directory: str | Path, name: str) -> Path:
-    """Write ``name.pgm`` (P5) and ``name.yaml`` (ROS map_server) in ``directory``; return the YAML."""
+    """Write ``name.pgm`` (P5) and ``name.yaml`` (ROS map_server) in ``directory``.
+
+    Returns the YAML's path.
+    """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     pgm = directory / f"{name}.pgm"
