@@ -94,3 +94,20 @@ def compare(
     return Fidelity(
         ours.n_vertices, ref.n_vertices, ours.n_edges, ref.n_edges, len(match), matched_edges
     )
+
+
+def local_widths(graph: TopoGraph, clearance_map: np.ndarray) -> np.ndarray:
+    """Local corridor width of every edge: twice the median clearance along its route (px)."""
+    out = np.zeros(graph.n_edges)
+    for k, e in enumerate(graph.edges):
+        if e.path is None:
+            raise ValueError("local_widths needs edges with pixel paths (an extracted graph)")
+        out[k] = 2.0 * float(np.median(clearance_map[e.path[:, 1], e.path[:, 0]]))
+    return out
+
+
+def spur_lengths_m(graph: TopoGraph) -> np.ndarray:
+    """Lengths (m) of the dead-end edges that hang from a junction."""
+    deg = graph.degrees()
+    spurs = [e.length_px for e in graph.edges if (deg[e.u] == 1) != (deg[e.v] == 1)]
+    return np.asarray(spurs, dtype=float) * graph.map.resolution
