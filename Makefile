@@ -22,7 +22,9 @@ $(VENV)/.dev: pyproject.toml | $(BIN)/python
 	touch $(VENV)/.core $@
 
 demo: $(VENV)/.core
+	mkdir -p $(DEMO_OUT)
 	$(BIN)/topo-extract office -o $(DEMO_OUT)/office.graph --json $(DEMO_OUT)/office.json --png $(DEMO_OUT)/office.png
+	$(BIN)/python -m topo_gym.demo --map office --agents 2 --horizon 300 -o $(DEMO_OUT)
 
 test: $(VENV)/.dev
 	$(BIN)/ruff check .
@@ -43,6 +45,7 @@ figures: $(VENV)/.dev
 
 bench: $(VENV)/.dev
 	$(BIN)/python benchmarks/extraction.py
+	$(BIN)/python benchmarks/env.py
 
 # Regenerate the bundled maps and their graphs
 maps: $(VENV)/.core

@@ -16,11 +16,17 @@ def _parse_set(items: list[str]) -> dict:
         if not sep or not key:
             raise ValueError(f"--set {item!r}: expected key=value")
         try:
-            out[key.strip()] = yaml.safe_load(value)
+            parsed = yaml.safe_load(value)
         except yaml.YAMLError:
             raise ValueError(
                 f"--set {item!r}: value is not a number, list, bool or string"
             ) from None
+        if isinstance(parsed, str):
+            try:  # YAML 1.1 reads "1e1" as a string; a number is meant
+                parsed = float(parsed)
+            except ValueError:
+                pass
+        out[key.strip()] = parsed
     return out
 
 

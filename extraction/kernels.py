@@ -143,14 +143,14 @@ def _remove_clusters(img, free, priority, simple, popcount, drows, dcols, max_ro
 def remove_clusters(skeleton: np.ndarray, free: np.ndarray, priority: np.ndarray) -> np.ndarray:
     """Remove every 2x2 block of a padded uint8 skeleton without changing connectivity.
 
-    Returns a new array. Raises RuntimeError if a block cannot be removed.
+    Returns a new array. A block none of whose pixels is simple, with no free
+    cell beside it to re-route a branch (two 1-px diagonal corridors crossing),
+    stays; it then becomes one junction vertex.
     """
     img = skeleton.astype(np.uint8).copy()
-    stuck = _remove_clusters(
+    _remove_clusters(
         img, free.astype(np.uint8), priority.astype(np.float32), SIMPLE, POPCOUNT, DROWS, DCOLS, 50
     )
-    if stuck != 0:
-        raise RuntimeError(f"cluster removal left {stuck} 2x2 blocks")
     return img
 
 

@@ -127,6 +127,32 @@ def _header_size(head: bytes) -> tuple[int, int, int] | None:
     return width, height, (i + 1 + pixel_bytes[kind]) if kind in pixel_bytes else 0
 
 
+def _decode_png(data: np.ndarray, path: Path) -> np.ndarray:
+    """PNG via Pillow, which reports a damaged file as an exception (no stderr noise)."""
+    import io
+
+    from PIL import Image
+
+    try:
+        with Image.open(io.BytesIO(data.tobytes())) as im:
+            im.load()
+            if im.mode in ("I;16", "I;16B", "I"):
+                arr = np.asarray(im, dtype=np.uint16 if im.mode.startswith("I;16") else np.int32)
+                return (
+                    (np.clip(arr, 0, 65535).astype(np.float64) * 255.0 / 65535.0)
+                    .round()
+                    .astype(np.uint8)
+                )
+            if im.mode not in ("L", "RGB", "RGBA", "LA"):
+                im = im.convert("RGBA" if "transparency" in im.info else "RGB")
+            arr = np.asarray(im)
+    except Exception as exc:  # Pillow raises OSError, SyntaxError, ValueError, ...
+        raise MapLoadError(f"{path}: damaged PNG ({exc})") from None
+    if arr.ndim == 3:
+        arr = arr[:, :, ::-1] if arr.shape[2] in (3, 4) else arr  # RGB(A) -> BGR(A) like cv2
+    return np.ascontiguousarray(arr)
+
+
 def _read_image(path: Path) -> np.ndarray:
     """Greyscale uint8 of an image file (colour -> mean of channels, as map_server)."""
     if not path.is_file():
@@ -149,7 +175,10 @@ def _read_image(path: Path) -> np.ndarray:
                 f"{path}: truncated image: its header says {width}x{height} px, which needs "
                 f"{needed} bytes, but the file has {data.size}"
             )
-    img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+    if data[:8].tobytes() == b"\x89PNG\r\n\x1a\n":
+        img = _decode_png(data, path)  # libpng would print its own errors on stderr
+    else:
+        img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
     if img is None:
         raise MapLoadError(f"{path}: not a readable image (expected PGM, PNG, ...)")
     if img.dtype != np.uint8:

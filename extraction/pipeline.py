@@ -42,6 +42,8 @@ class Params:
     # EVG-THIN: bleed obstacles by R cells / follow walls at S cells in open areas
     min_distance: float = 0.0
     max_distance: float | None = None
+    # Thinning: "ordered" (distance-ordered, medial anchors) or "zhang-suen" (EVG-THIN's)
+    thinning: str = "ordered"
     # EVG-THIN: keep only branches reaching the grid edge or unknown cells
     pruning: bool = False
     # EVG-THIN: robot location [x, y] in map metres; robot_close: it must lie in
@@ -143,6 +145,8 @@ def _check(p: Params, where: str) -> None:
     number("resolution", positive=True, allow_none=True)
     if not isinstance(p.direction_lookahead, int) or p.direction_lookahead < 1:
         raise ValueError(f"{where}: 'direction_lookahead' must be an integer >= 1")
+    if p.thinning not in ("ordered", "zhang-suen"):
+        raise ValueError(f"{where}: 'thinning' must be ordered or zhang-suen, got {p.thinning!r}")
     if p.keep not in KEEP_CHOICES:
         raise ValueError(
             f"{where}: 'keep' must be one of {', '.join(KEEP_CHOICES)}, got {p.keep!r}"
@@ -220,7 +224,15 @@ def extract(source, config=None, **params) -> Extraction:
         region = sk_stage.select_region(free, dist, p.min_distance, keep, robot_px)
     except ExtractionError as exc:
         raise ExtractionError(f"{grid.source}: {exc}") from None
-    thin = sk_stage.thin(region, dist, p.max_distance)
+    if p.thinning == "zhang-suen":
+        thin = sk_stage.thin_zhang_suen(region, dist, p.max_distance)
+    else:
+        thin = sk_stage.thin(region, dist, p.max_distance)
+    if not thin.any():
+        raise ExtractionError(
+            f"{grid.source}: no skeleton left: max_distance={p.max_distance} cuts out every "
+            "free cell (none lies within max_distance + 1.5 px of an obstacle)"
+        )
     stages["thinned"] = sk_stage.uncrop(thin, region, free.shape)
     t3 = time.perf_counter()
     timings["skeleton"] = t3 - t2

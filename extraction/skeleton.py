@@ -46,8 +46,13 @@ def clearance(free: np.ndarray) -> np.ndarray:
     Pixels outside the image count as free, as in EVG-THIN (off-grid is not an obstacle).
     """
     padded = cv2.copyMakeBorder(free.astype(np.uint8), 1, 1, 1, 1, cv2.BORDER_REPLICATE)
-    dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    return dist[1:-1, 1:-1]
+    if padded.all():
+        # No obstacle at all: OpenCV returns ~2**64 values that vary from call to call.
+        return np.full(free.shape, np.hypot(*free.shape), dtype=np.float32)
+    dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
+    # Exact distances are square roots of integers, but OpenCV's last bit varies from call
+    # to call (memory alignment): snap them, so that the same map gives the same skeleton.
+    return np.sqrt(np.round(np.square(dist, dtype=np.float64))).astype(np.float32)
 
 
 @dataclass
@@ -163,13 +168,53 @@ def thin(
         protect = (protect & mask) | (mask & (crop >= max_distance))
     skeleton, _ = kernels.thin_ordered(mask, crop, protect)
     # Anchors did their job (branches reach them); drop the ones left redundant.
-    final_protect = None if max_distance is None else (skeleton > 0) & (crop >= max_distance)
-    skeleton, _ = kernels.thin_ordered(skeleton, crop, final_protect)
+    skeleton, _ = kernels.thin_ordered(skeleton, crop, None)
     return skeleton
 
 
+def thin_zhang_suen(
+    region: Region, dist: np.ndarray, max_distance: float | None = None
+) -> np.ndarray:
+    """EVG-THIN's thinning: Zhang-Suen sub-steps (table driven) until nothing changes.
+
+    Cells with clearance >= ``max_distance`` are kept, and at the end only cells
+    4-adjacent to a removed or obstacle cell stay (EVG-THIN's final pass). Slower
+    than :func:`thin` (one whole-crop pass per sub-step), kept for comparison
+    with EVG-THIN's output. Returns the padded uint8 skeleton.
+    """
+    from .tables import ZHANG_SUEN, neighbour_codes
+
+    h, w = region.mask.shape
+    crop = np.zeros((h, w), dtype=np.float32)
+    crop[1:-1, 1:-1] = dist[region.top : region.top + h - 2, region.left : region.left + w - 2]
+    img = region.mask.copy()
+    keep = np.zeros_like(img) if max_distance is None else img & (crop >= max_distance)
+    changed = True
+    while changed:
+        changed = False
+        for step in (0, 1):
+            remove = img & ZHANG_SUEN[step][neighbour_codes(img)] & ~keep
+            if remove.any():
+                img &= ~remove
+                changed = True
+    if max_distance is not None:
+        burned = ~img
+        touches = np.zeros_like(img)
+        touches[1:, :] |= burned[:-1, :]
+        touches[:-1, :] |= burned[1:, :]
+        touches[:, 1:] |= burned[:, :-1]
+        touches[:, :-1] |= burned[:, 1:]
+        img &= touches
+    return img.astype(np.uint8)
+
+
 def remove_clusters(skeleton: np.ndarray, region: Region, dist: np.ndarray) -> np.ndarray:
-    """Stage 4: no 2x2 block remains; connectivity unchanged (padded arrays)."""
+    """Stage 4: no 2x2 block remains; connectivity unchanged (padded arrays).
+
+    The one exception: a block that cannot go without cutting a branch, where no
+    free cell lies beside it (two 1-px diagonal corridors crossing), stays and
+    becomes one junction vertex.
+    """
     h, w = skeleton.shape
     crop = np.zeros((h, w), dtype=np.float32)
     crop[1:-1, 1:-1] = dist[region.top : region.top + h - 2, region.left : region.left + w - 2]

@@ -87,3 +87,26 @@ def neighbour_codes(mask: np.ndarray) -> np.ndarray:
     for k, (dr, dc) in enumerate(OFFSETS):
         code |= padded[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w] << k
     return code
+
+
+def zhang_suen_removable(code: int, step: int) -> bool:
+    """Zhang-Suen (1984) deletion test of sub-step 1 or 2 on a ring code.
+
+    P2..P9 are N, NE, E, SE, S, SW, W, NW. Delete when 2 <= B <= 6 neighbours,
+    exactly one 0->1 transition around the ring, and (step 1) P2*P4*P6 = 0 and
+    P4*P6*P8 = 0, or (step 2) P2*P4*P8 = 0 and P2*P6*P8 = 0.
+    """
+    p = [code >> k & 1 for k in range(8)]  # p[0] = P2 (N), ..., p[7] = P9 (NW)
+    n = sum(p)
+    transitions = sum(1 for k in range(8) if p[k] == 0 and p[(k + 1) % 8] == 1)
+    p2, p4, p6, p8 = p[0], p[2], p[4], p[6]
+    if step == 1:
+        products = p2 * p4 * p6 == 0 and p4 * p6 * p8 == 0
+    else:
+        products = p2 * p4 * p8 == 0 and p2 * p6 * p8 == 0
+    return 2 <= n <= 6 and transitions == 1 and products
+
+
+ZHANG_SUEN = np.array(
+    [[zhang_suen_removable(c, step) for c in range(256)] for step in (1, 2)], dtype=bool
+)

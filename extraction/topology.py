@@ -214,6 +214,13 @@ def prune_spurs(
         for j in set(junctions):
             if deg[j] == 2:
                 _merge_through(sk, j, keep)
+    # A junction merged away whose route was pruned later leaves its other cluster pixels.
+    gone = np.flatnonzero(~keep)
+    if len(gone):
+        route = np.vstack([b.path for b in sk.branches] or [np.zeros((0, 2), np.int64)])
+        pos = np.array([sk.positions[v] for v in gone], dtype=np.int64).reshape(-1, 2)
+        routed = np.isin(pos[:, 0] * (1 << 32) + pos[:, 1], route[:, 0] * (1 << 32) + route[:, 1])
+        removed.extend(sk.vertex_pixels[v] for v in gone[~routed])
     return _renumber(sk, keep), (np.vstack(removed) if removed else np.zeros((0, 2), np.int64))
 
 
@@ -334,30 +341,47 @@ def split_crowded(sk: Skeleton) -> Skeleton:
     positions = list(sk.positions)
     pixels = list(sk.vertex_pixels)
     branches = list(sk.branches)
+    taken = {tuple(p) for p in positions}
     for vid in np.flatnonzero(deg > 8):
         c, r = positions[vid]
-        cluster = pixels[vid]
-        others = [tuple(p) for p in cluster if (p[0], p[1]) != (c, r)]
-        twin_px = others[0] if others else (c, r)
         mine = [i for i, b in enumerate(branches) if vid in (b.u, b.v)]
 
-        # move the branches leaving on the far side (by bearing) to the twin
-        def bearing(i: int, vid: int = vid, c: int = c, r: int = r) -> float:
+        def route_from_vertex(i: int, vid: int = vid) -> np.ndarray:
             b = branches[i]
-            p = b.path if b.u == vid else b.path[::-1]
+            return b.path if b.u == vid else b.path[::-1]
+
+        def bearing(i: int, c: int = c, r: int = r) -> float:
+            p = route_from_vertex(i)
             q = p[min(5, len(p) - 1)]
             return float(np.arctan2(q[0] - c, -(q[1] - r)))
 
+        # the branches leaving on the far side (by bearing) move to the twin
         mine.sort(key=bearing)
+        moved = mine[7:]
+        # the twin stands on the first route pixel of a moved branch (a skeleton
+        # pixel next to the vertex), or failing that on a free neighbour pixel
+        twin_px = None
+        for i in moved:
+            p = route_from_vertex(i)
+            if len(p) > 2 and tuple(p[1]) not in taken:
+                twin_px = (int(p[1][0]), int(p[1][1]))
+                break
+        if twin_px is None:
+            for dc, dr in ((1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)):
+                if (c + dc, r + dr) not in taken:
+                    twin_px = (c + dc, r + dr)
+                    break
+        taken.add(twin_px)
         t = len(positions)
-        positions.append((int(twin_px[0]), int(twin_px[1])))
+        positions.append(twin_px)
         pixels.append(np.array([twin_px]))
-        for i in mine[7:]:
+        for i in moved:
+            p = route_from_vertex(i)
+            rest = p[2:] if len(p) > 2 and tuple(p[1]) == twin_px else p[1:]
+            route = np.vstack([[twin_px], rest])
             b = branches[i]
-            if b.u == vid:
-                branches[i] = Branch(t, b.v, np.vstack([[twin_px], b.path]))
-            else:
-                branches[i] = Branch(b.u, t, np.vstack([b.path, [twin_px]]))
+            other = b.v if b.u == vid else b.u
+            branches[i] = Branch(t, other, route)
         branches.append(Branch(vid, t, np.array([[c, r], twin_px])))
     return split_crowded(Skeleton(positions, branches, pixels))
 

@@ -5,6 +5,18 @@ from pathlib import Path
 import pytest
 
 ANCHORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim"
+# The nine maps of patrolling_sim's anchor copy (names needed at collection time).
+ANCHOR_MAP_NAMES = (
+    "1r5",
+    "DIAG_floor1",
+    "DIAG_labs",
+    "broughton",
+    "ctcv",
+    "cumberland",
+    "example",
+    "grid",
+    "move_base_arena",
+)
 
 
 @pytest.fixture(scope="session")

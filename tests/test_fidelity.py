@@ -11,24 +11,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import REPORT
+from conftest import ANCHOR_MAP_NAMES, REPORT
 
 from extraction import extract, load_graph
 from extraction.compare import compare
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "maps"
 METHOD_MAPS = ("example", "cumberland")
-ALL_MAPS = (
-    "1r5",
-    "DIAG_floor1",
-    "DIAG_labs",
-    "broughton",
-    "ctcv",
-    "cumberland",
-    "example",
-    "grid",
-    "move_base_arena",
-)
+ALL_MAPS = ANCHOR_MAP_NAMES
 
 
 def fidelity(anchors_dir: Path, name: str):

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ANCHOR_MAP_NAMES
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -39,17 +40,7 @@ _MAPS_DIR = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrol
 # Parametrisation needs the names at collection time; the tests also take the
 # ``anchors_dir`` fixture, which skips them when the anchors are missing.
 MAP_NAMES = sorted(p.parent.name for p in _MAPS_DIR.glob("*/*.graph") if p.stem == p.parent.name)
-KNOWN_MAPS = {
-    "1r5",
-    "DIAG_floor1",
-    "DIAG_labs",
-    "broughton",
-    "ctcv",
-    "cumberland",
-    "example",
-    "grid",
-    "move_base_arena",
-}
+KNOWN_MAPS = set(ANCHOR_MAP_NAMES)
 
 
 # ---------------------------------------------------------------------------

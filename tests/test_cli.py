@@ -1,0 +1,407 @@
+"""``topo-extract``: success writes the outputs and one summary line; bad input exits 2.
+
+Bad input gives exit code 2, exactly one line on stderr (no traceback, no
+stray library messages: stderr is captured at the file-descriptor level), and
+no output file; a pre-existing output file is left untouched.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import struct
+import subprocess
+import sys
+import zlib
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from extraction import cli, extract, load_graph, save_graph
+
+TOPO_EXTRACT = Path(sys.executable).with_name("topo-extract")
+SUMMARY = re.compile(
+    r"^(?P<map>\S+): (?P<v>\d+) vertices, (?P<e>\d+) edges, (?P<m>\d+\.\d) m of edges; "
+    r"load=\d+ms clean=\d+ms skeleton=\d+ms clusters=\d+ms vertices=\d+ms edges=\d+ms "
+    r"total=\d+ms$"
+)
+CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "maps"
+
+
+@pytest.fixture
+def grid_map(anchors_dir: Path) -> Path:
+    return anchors_dir / "maps" / "grid" / "grid.yaml"
+
+
+def run_main(capfd, argv: list[str]) -> tuple[int, list[str], list[str]]:
+    """main(argv) in-process; (exit code, stdout lines, stderr lines) seen at the fd level."""
+    code = cli.main([str(a) for a in argv])
+    out, err = capfd.readouterr()
+    return code, out.splitlines(), err.splitlines()
+
+
+def write_pgm(path: Path, image: np.ndarray) -> Path:
+    h, w = image.shape
+    path.write_bytes(b"P5\n%d %d\n255\n" % (w, h) + image.astype(np.uint8).tobytes())
+    return path
+
+
+def png_header_only(width: int, height: int) -> bytes:
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        crc = zlib.crc32(kind + data) & 0xFFFFFFFF
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", ihdr)
+        + chunk(b"IDAT", zlib.compress(b"\x00" * (width + 1)))
+        + chunk(b"IEND", b"")
+    )
+
+
+def room_image() -> np.ndarray:
+    img = np.zeros((40, 50), dtype=np.uint8)
+    img[4:36, 4:46] = 254
+    return img
+
+
+# ---- success ----------------------------------------------------------------------------------
+def test_success_writes_graph_json_png(capfd, tmp_path, grid_map):
+    out, js, png = tmp_path / "grid.graph", tmp_path / "grid.json", tmp_path / "grid.png"
+    code, stdout, stderr = run_main(
+        capfd,
+        [grid_map, "-o", out, "--config", CONFIGS / "grid.yaml", "--json", js, "--png", png],
+    )
+    assert code == 0, stderr
+    assert stderr == []
+    assert len(stdout) == 1
+    m = SUMMARY.match(stdout[0])
+    assert m, stdout[0]
+    ex = extract(grid_map, CONFIGS / "grid.yaml")
+    g = ex.graph
+    assert int(m["v"]) == g.n_vertices and int(m["e"]) == g.n_edges
+    assert float(m["m"]) == pytest.approx(g.total_length_m(), abs=0.05)
+    # the files hold that graph
+    from_file = load_graph(out)
+    assert from_file.n_vertices == g.n_vertices and from_file.n_edges == g.n_edges
+    assert [v.neighbors for v in from_file.vertices] == [v.neighbors for v in g.vertices]
+    from_json = load_graph(js)
+    assert [(v.col, v.row) for v in from_json.vertices] == [(v.col, v.row) for v in g.vertices]
+    assert all(e.path is not None for e in from_json.edges)
+    picture = cv2.imread(str(png))
+    assert picture is not None and picture.ndim == 3 and picture.shape[0] >= 344
+    # nothing else was left behind (no temporary files)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["grid.graph", "grid.json", "grid.png"]
+
+
+def test_success_graph_matches_save_graph(capfd, tmp_path, grid_map):
+    out = tmp_path / "cli.graph"
+    code, _, _ = run_main(capfd, [grid_map, "-o", out])
+    assert code == 0
+    ref = tmp_path / "ref.graph"
+    save_graph(extract(grid_map).graph, ref)
+    assert out.read_text() == ref.read_text()
+
+
+def test_json_as_main_output(capfd, tmp_path, grid_map):
+    out = tmp_path / "only.json"
+    code, stdout, _ = run_main(capfd, [grid_map, "-o", out])
+    assert code == 0 and len(stdout) == 1
+    assert load_graph(out).n_vertices == extract(grid_map).graph.n_vertices
+
+
+def test_success_overwrites_an_old_output(capfd, tmp_path, grid_map):
+    out = tmp_path / "old.graph"
+    out.write_text("stale\n")
+    code, _, _ = run_main(capfd, [grid_map, "-o", out])
+    assert code == 0
+    assert out.read_text() != "stale\n"
+    assert load_graph(out).n_vertices > 0
+
+
+def test_bare_image_with_resolution(capfd, tmp_path):
+    src = write_pgm(tmp_path / "room.pgm", room_image())
+    out = tmp_path / "room.graph"
+    code, stdout, stderr = run_main(capfd, [src, "-o", out, "--resolution", "0.1"])
+    assert code == 0, stderr
+    assert SUMMARY.match(stdout[0])
+    g = load_graph(out)
+    assert g.map.resolution == pytest.approx(0.1)
+    assert (g.map.width, g.map.height) == (50, 40)
+
+
+def test_console_script(tmp_path, grid_map):
+    """The installed ``topo-extract`` entry point, in a fresh process."""
+    assert TOPO_EXTRACT.is_file(), f"{TOPO_EXTRACT} is not installed"
+    out = tmp_path / "grid.graph"
+    ok = subprocess.run(
+        [str(TOPO_EXTRACT), str(grid_map), "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stderr == ""
+    lines = ok.stdout.splitlines()
+    assert len(lines) == 1 and SUMMARY.match(lines[0]), ok.stdout
+    assert load_graph(out).n_vertices > 0
+    bad = tmp_path / "x.pgm"
+    bad.write_text("not an image\n")
+    fail = subprocess.run(
+        [str(TOPO_EXTRACT), str(bad), "-o", str(tmp_path / "x.graph")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert fail.returncode == 2
+    assert fail.stdout == ""
+    assert len(fail.stderr.splitlines()) == 1, fail.stderr
+    assert fail.stderr.startswith("topo-extract: error: ") and "x.pgm" in fail.stderr
+    assert "Traceback" not in fail.stderr
+    assert not (tmp_path / "x.graph").exists()
+
+
+# ---- bad input ----------------------------------------------------------------------------------
+def _setup_bad(kind: str, tmp: Path) -> tuple[list, str]:
+    """(argv without -o, a word the error line must contain) for one bad-input case."""
+    room = write_pgm(tmp / "room.pgm", room_image())
+    if kind == "not_an_image":
+        (tmp / "x.pgm").write_text("hello, I am text\n")
+        return [tmp / "x.pgm"], "x.pgm"
+    if kind == "yaml_missing_image":
+        (tmp / "m.yaml").write_text("image: gone.pgm\nresolution: 0.05\n")
+        return [tmp / "m.yaml"], "gone.pgm"
+    if kind == "yaml_no_resolution":
+        (tmp / "m.yaml").write_text("image: room.pgm\n")
+        return [tmp / "m.yaml"], "resolution"
+    if kind == "zero_bytes":
+        (tmp / "empty.pgm").write_bytes(b"")
+        return [tmp / "empty.pgm"], "empty.pgm"
+    if kind == "zero_byte_yaml":
+        (tmp / "empty.yaml").write_text("")
+        return [tmp / "empty.yaml"], "empty.yaml"
+    if kind == "all_occupied":
+        write_pgm(tmp / "solid.pgm", np.zeros((40, 40), np.uint8))
+        return [tmp / "solid.pgm"], "no free space"
+    if kind == "no_free_space":
+        write_pgm(tmp / "fog.pgm", np.full((40, 40), 205, np.uint8))
+        return [tmp / "fog.pgm"], "no free space"
+    if kind == "malformed_yaml":
+        (tmp / "m.yaml").write_text("image: [room.pgm\nresolution: 0.05\n")
+        return [tmp / "m.yaml"], "not valid YAML"
+    if kind == "malformed_config":
+        (tmp / "p.yaml").write_text("min_distance: [1,\n")
+        return [room, "--config", tmp / "p.yaml"], "p.yaml"
+    if kind == "unknown_parameter":
+        (tmp / "p.yaml").write_text("min_distanse: 2\n")
+        return [room, "--config", tmp / "p.yaml"], "did you mean 'min_distance'"
+    if kind == "unknown_set":
+        return [room, "--set", "spur_minm=1"], "did you mean 'spur_min_m'"
+    if kind == "huge_pgm":
+        (tmp / "huge.pgm").write_bytes(b"P5\n20000 20000\n255\n\x00\x00\x00\x00")
+        return [tmp / "huge.pgm"], "20000x20000"
+    if kind == "huge_png":
+        (tmp / "huge.png").write_bytes(png_header_only(20000, 20000))
+        return [tmp / "huge.png"], "20000x20000"
+    if kind == "truncated_pgm":
+        (tmp / "short.pgm").write_bytes(b"P5\n30 30\n255\n" + b"\xfe" * 100)
+        return [tmp / "short.pgm"], "truncated"
+    if kind == "missing_map":
+        return [tmp / "nowhere.yaml"], "nowhere.yaml"
+    if kind == "missing_config":
+        return [room, "--config", tmp / "nope.yaml"], "nope.yaml"
+    if kind == "bad_set_no_equals":
+        return [room, "--set", "min_distance"], "key=value"
+    if kind == "bad_set_no_key":
+        return [room, "--set", "=3"], "key=value"
+    if kind == "bad_set_yaml":
+        return [room, "--set", "robot_loc=[1, 2"], "robot_loc"
+    if kind == "bad_set_type":
+        return [room, "--set", "min_distance=far"], "min_distance"
+    if kind == "bad_set_choice":
+        return [room, "--set", "keep=nowhere"], "keep"
+    if kind == "bad_resolution":
+        return [room, "--resolution", "-1"], "resolution"
+    if kind == "bad_resolution_text":
+        return [room, "--resolution", "fine"], "resolution"
+    if kind == "unknown_option":
+        return [room, "--frobnicate"], "frobnicate"
+    raise AssertionError(kind)
+
+
+BAD_CASES = [
+    "not_an_image",
+    "yaml_missing_image",
+    "yaml_no_resolution",
+    "zero_bytes",
+    "zero_byte_yaml",
+    "all_occupied",
+    "no_free_space",
+    "malformed_yaml",
+    "malformed_config",
+    "unknown_parameter",
+    "unknown_set",
+    "huge_pgm",
+    "huge_png",
+    "truncated_pgm",
+    "missing_map",
+    "missing_config",
+    "bad_set_no_equals",
+    "bad_set_no_key",
+    "bad_set_yaml",
+    "bad_set_type",
+    "bad_set_choice",
+    "bad_resolution",
+    "bad_resolution_text",
+    "unknown_option",
+]
+
+
+def assert_one_error_line(code: int, stdout: list[str], stderr: list[str], word: str) -> None:
+    assert code == 2
+    assert stdout == []
+    assert len(stderr) == 1, stderr
+    assert stderr[0].startswith("topo-extract: error: ")
+    assert word in stderr[0], stderr[0]
+    assert "Traceback" not in stderr[0]
+
+
+@pytest.mark.parametrize("kind", BAD_CASES)
+def test_bad_input_exits_2_with_one_line(capfd, tmp_path, kind):
+    argv, word = _setup_bad(kind, tmp_path)
+    outs = [tmp_path / "out.graph", tmp_path / "out.json", tmp_path / "out.png"]
+    before = set(tmp_path.iterdir())
+    code, stdout, stderr = run_main(
+        capfd, [*argv, "-o", outs[0], "--json", outs[1], "--png", outs[2]]
+    )
+    assert_one_error_line(code, stdout, stderr, word)
+    assert set(tmp_path.iterdir()) == before  # no output, no temporary file
+    for out in outs:
+        assert not out.exists()
+
+
+def test_corrupt_png_body_gives_one_line(capfd, tmp_path):
+    png = png_header_only(60, 60)  # IHDR for 60x60, but only one row of pixel data
+    (tmp_path / "cut.png").write_bytes(png)
+    code, stdout, stderr = run_main(capfd, [tmp_path / "cut.png", "-o", tmp_path / "o.graph"])
+    assert not (tmp_path / "o.graph").exists()
+    assert_one_error_line(code, stdout, stderr, "cut.png")
+
+
+@pytest.mark.parametrize("kind", ["not_an_image", "all_occupied", "huge_png", "bad_set_type"])
+def test_bad_input_leaves_existing_outputs_untouched(capfd, tmp_path, kind):
+    argv, word = _setup_bad(kind, tmp_path)
+    out, js = tmp_path / "keep.graph", tmp_path / "keep.json"
+    out.write_text("old graph\n")
+    js.write_text('{"old": true}\n')
+    os.utime(out, (1_000_000_000, 1_000_000_000))
+    code, stdout, stderr = run_main(capfd, [*argv, "-o", out, "--json", js])
+    assert_one_error_line(code, stdout, stderr, word)
+    assert out.read_text() == "old graph\n"
+    assert js.read_text() == '{"old": true}\n'
+    assert out.stat().st_mtime == 1_000_000_000
+
+
+@pytest.mark.parametrize(
+    ("extra", "word"),
+    [
+        (["-o", "out.txt"], "out.txt"),
+        (["-o", "out.graph", "--json", "side.txt"], "side.txt"),
+        (["-o", "out.graph", "--json", "nodir/side.json"], "nodir"),
+        (["-o", "out.graph", "--png", "nodir/pic.png"], "nodir"),
+        (["-o", "nodir/out.graph"], "nodir"),
+        ([], "-o/--output"),
+    ],
+)
+def test_bad_outputs_write_nothing(capfd, tmp_path, grid_map, monkeypatch, extra, word):
+    monkeypatch.chdir(tmp_path)
+    code, stdout, stderr = run_main(capfd, [grid_map, *extra])
+    assert_one_error_line(code, stdout, stderr, word)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_output_into_a_directory_path_fails_cleanly(capfd, tmp_path, grid_map):
+    target = tmp_path / "taken.graph"
+    target.mkdir()
+    code, stdout, stderr = run_main(capfd, [grid_map, "-o", target])
+    assert code == 2 and stdout == [] and len(stderr) == 1
+    assert target.is_dir() and list(target.iterdir()) == []
+    assert [p.name for p in tmp_path.iterdir()] == ["taken.graph"]
+
+
+# ---- --set -------------------------------------------------------------------------------------
+def test_parse_set_values():
+    got = cli._parse_set(
+        [
+            "min_distance=2",
+            "spur_min_m=0.25",
+            "pruning=true",
+            "robot_close=False",
+            "robot_loc=[1.5, -2]",
+            "keep=all",
+            "max_edge_length_m=1.5e+1",
+            " junction_merge_factor =1",
+            "description=a=b",
+        ]
+    )
+    assert got == {
+        "min_distance": 2,
+        "spur_min_m": 0.25,
+        "pruning": True,
+        "robot_close": False,
+        "robot_loc": [1.5, -2],
+        "keep": "all",
+        "max_edge_length_m": 15.0,
+        "junction_merge_factor": 1,
+        "description": "a=b",
+    }
+    assert isinstance(got["min_distance"], int) and isinstance(got["spur_min_m"], float)
+
+
+@pytest.mark.parametrize("item", ["min_distance", "=2", "robot_loc=[1, 2", "keep={a"])
+def test_parse_set_rejects(item):
+    with pytest.raises(ValueError, match="--set"):
+        cli._parse_set([item])
+
+
+def test_set_reaches_the_extractor(capfd, tmp_path, grid_map):
+    out = tmp_path / "set.graph"
+    code, stdout, stderr = run_main(
+        capfd,
+        [
+            grid_map,
+            "-o",
+            out,
+            "--set",
+            "max_edge_length_m=2",
+            "--set",
+            "spur_min_m=0.25",
+            "--set",
+            "pruning=false",
+            "--set",
+            "keep=largest",
+        ],
+    )
+    assert code == 0, stderr
+    ref = tmp_path / "ref.graph"
+    ex = extract(grid_map, max_edge_length_m=2, spur_min_m=0.25, pruning=False, keep="largest")
+    save_graph(ex.graph, ref)
+    assert out.read_text() == ref.read_text()
+    # and the subdivision really happened
+    assert ex.graph.n_vertices > extract(grid_map).graph.n_vertices
+
+
+def test_set_overrides_config(capfd, tmp_path, grid_map):
+    cfg = tmp_path / "p.yaml"
+    cfg.write_text("max_edge_length_m: 100\n")
+    out = tmp_path / "o.graph"
+    code, _, _ = run_main(
+        capfd, [grid_map, "-o", out, "--config", cfg, "--set", "max_edge_length_m=2"]
+    )
+    assert code == 0
+    ref = tmp_path / "ref.graph"
+    save_graph(extract(grid_map, max_edge_length_m=2).graph, ref)
+    assert out.read_text() == ref.read_text()

@@ -1,0 +1,327 @@
+"""Bad input to the extractor: a ValueError (or subclass) naming the file and the problem.
+
+DESIGN.md, Conventions: unreadable image, wrong YAML, empty free space, ...
+raise a clear ``ValueError`` that names the file/field. Huge maps are refused
+from their header, before anything is decoded or allocated.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+import extraction
+from extraction import ExtractionError, MapLoadError, extract, load, load_map, make_params
+
+
+def write_pgm(path: Path, image: np.ndarray) -> Path:
+    h, w = image.shape
+    path.write_bytes(b"P5\n%d %d\n255\n" % (w, h) + image.astype(np.uint8).tobytes())
+    return path
+
+
+def write_yaml(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def png_header_only(width: int, height: int) -> bytes:
+    """A PNG whose IHDR claims width x height (8-bit grey) with a token IDAT."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        crc = zlib.crc32(kind + data) & 0xFFFFFFFF
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    idat = zlib.compress(b"\x00" * (width + 1))  # one row of zeros
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
+
+
+@pytest.fixture
+def free_map(tmp_path: Path) -> Path:
+    """A valid 30x30 map: a walled room (YAML + PGM)."""
+    img = np.zeros((30, 30), dtype=np.uint8)
+    img[3:27, 3:27] = 254
+    write_pgm(tmp_path / "room.pgm", img)
+    return write_yaml(tmp_path / "room.yaml", "image: room.pgm\nresolution: 0.05\n")
+
+
+def raises(source, *words: str, config=None, error=ValueError, **params) -> str:
+    """Run extract(); assert it raises ``error`` whose message has every word; the message."""
+    with pytest.raises(error) as info:
+        extract(source, config, **params)
+    message = str(info.value)
+    assert isinstance(info.value, ValueError)
+    for word in words:
+        assert word in message, f"{word!r} not in {message!r}"
+    assert "\n" not in message
+    return message
+
+
+def test_valid_map_extracts(free_map):
+    ex = extract(free_map)
+    assert ex.graph.n_vertices >= 1 and ex.graph.problems() == []
+
+
+# ---- unreadable images ----------------------------------------------------------------------
+def test_text_file_named_pgm(tmp_path):
+    bad = tmp_path / "x.pgm"
+    bad.write_text("this is not an image\n")
+    raises(bad, str(bad), "not a readable image", error=MapLoadError)
+
+
+def test_yaml_naming_a_text_file(tmp_path):
+    (tmp_path / "x.pgm").write_text("P5 is not enough\n")
+    cfg = write_yaml(tmp_path / "x.yaml", "image: x.pgm\nresolution: 0.05\n")
+    raises(cfg, "x.pgm", "not a readable image", error=MapLoadError)
+
+
+def test_zero_byte_image(tmp_path):
+    empty = tmp_path / "empty.pgm"
+    empty.write_bytes(b"")
+    raises(empty, str(empty), "empty", "0 bytes", error=MapLoadError)
+
+
+def test_zero_byte_yaml(tmp_path):
+    empty = write_yaml(tmp_path / "empty.yaml", "")
+    raises(empty, str(empty), "image", "resolution", error=MapLoadError)
+
+
+def test_truncated_pgm(tmp_path):
+    bad = tmp_path / "short.pgm"
+    bad.write_bytes(b"P5\n# a comment\n10 10\n255\n" + b"\xfe" * 40)
+    raises(bad, str(bad), "truncated", "10x10", error=MapLoadError)
+
+
+def test_missing_map_file(tmp_path):
+    raises(tmp_path / "nowhere.yaml", "nowhere.yaml", "no such", error=MapLoadError)
+    raises(tmp_path / "nowhere.pgm", "nowhere.pgm", "no such", error=MapLoadError)
+
+
+# ---- map YAML ---------------------------------------------------------------------------------
+def test_yaml_naming_a_missing_image(tmp_path):
+    cfg = write_yaml(tmp_path / "m.yaml", "image: gone.pgm\nresolution: 0.05\n")
+    msg = raises(cfg, str(cfg), "gone.pgm", "does not exist", error=MapLoadError)
+    assert "image" in msg
+
+
+def test_yaml_without_resolution(tmp_path, free_map):
+    cfg = write_yaml(tmp_path / "nores.yaml", "image: room.pgm\norigin: [0, 0, 0]\n")
+    raises(cfg, str(cfg), "resolution", "missing", error=MapLoadError)
+
+
+def test_yaml_without_image(tmp_path):
+    cfg = write_yaml(tmp_path / "noimg.yaml", "resolution: 0.05\n")
+    raises(cfg, str(cfg), "image", "missing", error=MapLoadError)
+
+
+@pytest.mark.parametrize(
+    ("extra", "field"),
+    [
+        ("resolution: fine\n", "resolution"),
+        ("resolution: -0.05\n", "resolution"),
+        ("resolution: 0.05\norigin: 3\n", "origin"),
+        ("resolution: 0.05\nnegate: 2\n", "negate"),
+        ("resolution: 0.05\nmode: colour\n", "mode"),
+        ("resolution: 0.05\noccupied_thresh: high\n", "occupied_thresh"),
+        ("resolution: 0.05\nfree_thresh: 0.9\n", "free_thresh"),
+    ],
+)
+def test_yaml_bad_fields(tmp_path, free_map, extra, field):
+    cfg = write_yaml(tmp_path / "bad_field.yaml", "image: room.pgm\n" + extra)
+    raises(cfg, str(cfg), field, error=MapLoadError)
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["image: [room.pgm\nresolution: 0.05\n", "image: room.pgm\n  resolution: : 0.05\n\t- x\n"],
+)
+def test_malformed_map_yaml(tmp_path, free_map, text):
+    cfg = write_yaml(tmp_path / "broken.yaml", text)
+    raises(cfg, str(cfg), "not valid YAML", error=MapLoadError)
+
+
+def test_yaml_that_is_not_a_mapping(tmp_path):
+    cfg = write_yaml(tmp_path / "list.yaml", "- image\n- resolution\n")
+    raises(cfg, str(cfg), "mapping", error=MapLoadError)
+
+
+# ---- extraction parameters ------------------------------------------------------------------
+def test_malformed_config_yaml(tmp_path, free_map):
+    cfg = write_yaml(tmp_path / "params.yaml", "min_distance: [1,\n")
+    raises(free_map, str(cfg), "not valid YAML", config=cfg)
+
+
+def test_unknown_parameter_in_config(tmp_path, free_map):
+    cfg = write_yaml(tmp_path / "params.yaml", "min_distanse: 2\n")
+    raises(
+        free_map,
+        str(cfg),
+        "unknown parameter 'min_distanse'",
+        "did you mean 'min_distance'",
+        config=cfg,
+    )
+
+
+def test_unknown_parameter_as_keyword(free_map):
+    raises(free_map, "unknown parameter 'spur_min'", "did you mean 'spur_min_m'", spur_min=1)
+
+
+def test_unknown_parameter_without_a_close_match(free_map):
+    msg = raises(free_map, "unknown parameter 'zzz'", "known:", zzz=1)
+    assert "did you mean" not in msg
+
+
+def test_missing_config_file(tmp_path, free_map):
+    raises(free_map, "nope.yaml", "no such config", config=tmp_path / "nope.yaml")
+
+
+@pytest.mark.parametrize(
+    ("params", "words"),
+    [
+        ({"keep": "nowhere"}, ("keep", "nowhere")),
+        ({"min_distance": -1}, ("min_distance", ">= 0")),
+        ({"max_distance": 0}, ("max_distance", "> 0")),
+        ({"speck_area_m2": "big"}, ("speck_area_m2", "number")),
+        ({"direction_lookahead": 0}, ("direction_lookahead",)),
+        ({"robot_loc": "here"}, ("robot_loc",)),
+        ({"keep": "robot"}, ("robot_loc",)),
+        ({"pruning": True, "resolution": 0}, ("resolution",)),
+    ],
+)
+def test_bad_parameter_values(free_map, params, words):
+    raises(free_map, *words, **params)
+    with pytest.raises(ValueError):
+        make_params(params)
+
+
+# ---- no free space ------------------------------------------------------------------------------
+def test_all_occupied_map(tmp_path):
+    src = write_pgm(tmp_path / "solid.pgm", np.zeros((40, 40), dtype=np.uint8))
+    raises(src, str(src), "no free space", error=ExtractionError)
+
+
+def test_all_unknown_map(tmp_path):
+    src = write_pgm(tmp_path / "fog.pgm", np.full((40, 40), 205, dtype=np.uint8))
+    raises(src, str(src), "no free space", error=ExtractionError)
+
+
+def test_free_space_only_in_specks(tmp_path):
+    img = np.zeros((40, 40), dtype=np.uint8)
+    img[10, 10] = img[20:22, 20:22] = 254  # holes smaller than hole_area_m2 = 8 px
+    src = write_pgm(tmp_path / "specks.pgm", img)
+    raises(src, str(src), "no free space", error=ExtractionError)
+
+
+def test_no_free_space_after_bleeding(free_map):
+    raises(free_map, str(free_map), "min_distance", error=ExtractionError, min_distance=20)
+
+
+def test_no_free_space_in_an_array():
+    raises(np.zeros((30, 30), dtype=bool), "<array>", "no free space", error=ExtractionError)
+
+
+def test_robot_outside_the_map(free_map):
+    raises(
+        free_map, str(free_map), "robot_loc", "outside", error=ExtractionError, robot_loc=[50, 50]
+    )
+
+
+def test_robot_close_refuses_a_robot_far_from_the_skeleton(tmp_path):
+    img = np.zeros((40, 60), dtype=np.uint8)
+    img[5:35, 5:55] = 254
+    img[5:35, 28:32] = 0  # a wall splits the room in two ...
+    img[18:22, 28:32] = 254  # ... with a door
+    src = write_pgm(tmp_path / "two.pgm", img)
+    # the robot inside the wall at pixel (30, 10): no skeleton cell's clearance disc reaches it
+    raises(
+        src, str(src), "robot_close", error=ExtractionError, robot_loc=[1.5, 1.45], robot_close=True
+    )
+    # a robot in the room is fine
+    assert extract(src, robot_loc=[0.8, 1.0], robot_close=True).graph.n_vertices >= 1
+
+
+# ---- arrays ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("array", "word"),
+    [
+        (np.zeros((30, 30), dtype=np.float32), "float32"),
+        (np.ones((2, 30), dtype=bool), "3x3"),
+        (np.ones((30, 30, 3), dtype=np.uint8), "2-D"),
+    ],
+)
+def test_bad_arrays(array, word):
+    raises(array, "<array>", word, error=MapLoadError)
+
+
+# ---- huge maps: refused from the header, never decoded --------------------------------------------
+@pytest.fixture
+def no_decoding(monkeypatch):
+    """Fail the test if the loader ever decodes (and so allocates) the image."""
+
+    def boom(*args, **kwargs):
+        raise AssertionError("cv2.imdecode called on a map that the header already refuses")
+
+    monkeypatch.setattr(load.cv2, "imdecode", boom)
+    monkeypatch.setattr(load.cv2, "imread", boom)
+
+
+def test_huge_pgm_is_refused_from_its_header(tmp_path, no_decoding):
+    big = tmp_path / "huge.pgm"
+    big.write_bytes(b"P5\n20000 20000\n255\n" + b"\x00" * 16)
+    assert big.stat().st_size < 100
+    msg = raises(big, str(big), "20000x20000", str(load.MAX_PIXELS), error=MapLoadError)
+    assert "limit" in msg
+
+
+def test_huge_pgm_with_comments_in_the_header(tmp_path, no_decoding):
+    big = tmp_path / "huge_c.pgm"
+    big.write_bytes(b"P5\n# CREATOR: GIMP\n20000 # w\n20000\n# depth\n255\n" + b"\x00" * 16)
+    raises(big, str(big), "20000x20000", "limit", error=MapLoadError)
+
+
+def test_huge_png_is_refused_from_its_header(tmp_path, no_decoding):
+    big = tmp_path / "huge.png"
+    big.write_bytes(png_header_only(20000, 20000))
+    assert big.stat().st_size < 1000
+    raises(big, str(big), "20000x20000", str(load.MAX_PIXELS), error=MapLoadError)
+
+
+def test_huge_map_through_a_yaml(tmp_path, no_decoding):
+    (tmp_path / "huge.pgm").write_bytes(b"P5\n20000 20000\n255\n\x00\x00")
+    cfg = write_yaml(tmp_path / "huge.yaml", "image: huge.pgm\nresolution: 0.05\n")
+    raises(cfg, "huge.pgm", "20000x20000", "limit", error=MapLoadError)
+
+
+def test_map_just_under_the_limit_header_is_not_refused_early(tmp_path, monkeypatch):
+    """The header check refuses only what is over MAX_PIXELS (a small limit to test with)."""
+    monkeypatch.setattr(load, "MAX_PIXELS", 40 * 40)
+    img = np.full((40, 40), 254, dtype=np.uint8)
+    ok = write_pgm(tmp_path / "ok.pgm", img)
+    assert load_map(ok).classes.shape == (40, 40)
+    png = tmp_path / "ok.png"
+    assert cv2.imwrite(str(png), np.full((40, 41), 254, dtype=np.uint8))
+    with pytest.raises(MapLoadError, match="40x41|41x40"):
+        load_map(png)
+
+
+def test_valid_png_and_pgm_still_load(tmp_path):
+    img = np.zeros((33, 47), dtype=np.uint8)
+    img[4:29, 4:43] = 254
+    png = tmp_path / "room.png"
+    assert cv2.imwrite(str(png), img)
+    pgm = write_pgm(tmp_path / "room.pgm", img)
+    a, b = load_map(png), load_map(pgm)
+    assert a.classes.shape == b.classes.shape == (33, 47)
+    assert np.array_equal(a.classes, b.classes)
+
+
+def test_public_error_types_are_value_errors():
+    assert issubclass(extraction.MapLoadError, ValueError)
+    assert issubclass(extraction.ExtractionError, ValueError)
+    assert issubclass(extraction.GraphFormatError, ValueError)

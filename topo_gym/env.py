@@ -1,0 +1,336 @@
+"""TopoPatrol-v0: a team of agents patrolling the vertices of a topological graph."""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from extraction.graph import DIRECTIONS
+
+from .layout import N_SLOTS, Layout
+from .maps import resolve
+from .metrics import compute_metrics, metrics_from_sim
+from .sim import PatrolSim
+from .starts import start_vertices
+
+OBSERVATIONS = ("local", "global")
+REWARDS = ("idleness", "visit")
+ILLEGAL = ("nearest", "raise")
+
+
+class TopoPatrolEnv(gym.Env):
+    """Patrol the vertices of a topological graph with a team of agents.
+
+    Agents share one policy and decide one at a time: each ``step(action)`` is
+    the choice of the agent standing at a vertex (``info["agent"]``); the
+    simulation then runs to the next arrival of any agent and the observation
+    is for the agent that must decide next (a semi-MDP). An edge of
+    ``weight_px`` pixel steps takes ``weight_px * resolution / speed`` seconds.
+
+    ## Action Space
+    ``Discrete(8)``: the compass direction of the edge to take, in the order
+    N NE E SE S SW W NW. ``action_masks()`` and ``info["action_mask"]`` mark
+    the legal ones. With ``illegal_action="nearest"`` an illegal direction is
+    replaced by the legal one nearest in angle (ties clockwise); with
+    ``"raise"`` it raises ValueError listing the legal directions.
+
+    ## Observation Space
+    ``Dict`` of float32 boxes, for the deciding agent's vertex:
+    ``position`` (2,) pixel (col, row) / map size; ``degree`` (1,) degree / 8;
+    and per direction slot (8,): ``edge`` (1 if an edge leaves there),
+    ``travel_time``, ``neighbor_idleness`` (shared idleness of the vertex
+    reached), ``neighbor_degree`` (/ 8), ``agents_at`` (other agents standing
+    there) and ``agents_heading`` (agents on their way there). Times and
+    idleness are divided by ``idleness_scale`` = the sum of all edges' travel
+    times, so values are O(1). ``observation="global"`` adds ``idleness``
+    (N,), every vertex's idleness, whose size depends on the map.
+
+    ## Rewards
+    ``"idleness"`` (default): minus the integral of the mean vertex idleness
+    over the time the step advanced, divided by ``horizon * idleness_scale``;
+    an episode's return is then ``-AGI / idleness_scale``. ``"visit"``: the
+    idleness of the vertices reached during the step (before the visit resets
+    it), divided by ``idleness_scale`` (Santana et al. 2004).
+
+    ## Starting State
+    Every vertex has idleness 0 and the agents stand on their start vertices
+    (a visit at t = 0): ``start="spread"`` (seeded, far apart), ``"random"``
+    (distinct, seeded), a list of vertex ids, or ``"poses:<key>"`` with
+    ``initial_poses=<patrolling_sim initial_poses.txt>`` (nearest vertices).
+
+    ## Episode End
+    Episodes are truncated when simulated time reaches ``horizon`` seconds;
+    they never terminate. The last step's ``info["metrics"]`` holds every
+    figure of :mod:`topo_gym.metrics` (over [warmup, horizon]).
+
+    ## Arguments
+    ``map`` (bundled name, path to a ROS YAML, image, ``.graph`` or ``.json``;
+    default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
+    ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
+    ``observation`` ("local"/"global"), ``reward`` ("idleness"/"visit"),
+    ``illegal_action`` ("nearest"/"raise"), ``render_mode``
+    ("rgb_array"/"ansi").
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 8}
+
+    def __init__(
+        self,
+        map: str | os.PathLike | None = None,  # noqa: A002 - the documented argument name
+        n_agents: int = 1,
+        speed: float = 1.0,
+        start: str | list[int] = "spread",
+        horizon: float = 1800.0,
+        warmup: float = 0.0,
+        observation: str = "local",
+        reward: str = "idleness",
+        illegal_action: str = "nearest",
+        initial_poses: str | os.PathLike | None = None,
+        render_mode: str | None = None,
+        **unknown: Any,
+    ):
+        if unknown:
+            raise_unknown(unknown)
+        for name, value, choices in (
+            ("observation", observation, OBSERVATIONS),
+            ("reward", reward, REWARDS),
+            ("illegal_action", illegal_action, ILLEGAL),
+        ):
+            if value not in choices:
+                raise ValueError(f"{name}={value!r}: expected one of {', '.join(choices)}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode={render_mode!r}: expected one of {self.metadata['render_modes']}"
+            )
+        if isinstance(n_agents, bool) or not isinstance(n_agents, (int, np.integer)):
+            raise ValueError(f"n_agents must be an integer, got {n_agents!r}")
+        if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+            raise ValueError(f"speed must be a number > 0 (m/s), got {speed!r}")
+        if not (isinstance(horizon, (int, float)) and math.isfinite(horizon) and horizon > 0):
+            raise ValueError(f"horizon must be a number > 0 (seconds), got {horizon!r}")
+        if not (isinstance(warmup, (int, float)) and 0 <= warmup < horizon):
+            raise ValueError(f"warmup must be >= 0 and below horizon ({horizon} s), got {warmup!r}")
+        source = resolve(map)
+        self.map_name = source.name
+        self.layout = Layout(source.graph, source.name)
+        self._classes = source.classes
+        n = self.layout.n_vertices
+        if not 1 <= int(n_agents) <= n:
+            raise ValueError(
+                f"n_agents must be between 1 and the {n} vertices of {source.name}, got {n_agents}"
+            )
+        self.n_agents = int(n_agents)
+        self.speed = float(speed)
+        self.horizon = float(horizon)
+        self.warmup = float(warmup)
+        self.observation_mode = observation
+        self.reward_mode = reward
+        self.illegal_action = illegal_action
+        self.render_mode = render_mode
+        self.start = start
+        self.initial_poses = Path(initial_poses) if initial_poses is not None else None
+        # clock: one tick = one pixel step
+        self.seconds_per_tick = self.layout.resolution / self.speed
+        ticks = self.horizon / self.seconds_per_tick
+        self.horizon_ticks = round(ticks) if abs(ticks - round(ticks)) < 1e-9 else ticks
+        ticks = self.warmup / self.seconds_per_tick
+        self.warmup_ticks = round(ticks) if abs(ticks - round(ticks)) < 1e-9 else ticks
+        self.idleness_scale = self.layout.total_weight * self.seconds_per_tick  # seconds
+        self._tick_to_obs = self.seconds_per_tick / self.idleness_scale  # = 1 / total weight
+        self._reward_norm = 1.0 / (2.0 * n * self.horizon_ticks * self.layout.total_weight)
+        self._build_spaces()
+        self._build_static()
+        self.sim = PatrolSim(self.layout, self.n_agents)
+        self._renderer = None
+        if start not in ("spread", "random") and not (
+            isinstance(start, str) and start.startswith("poses:")
+        ):
+            # validate explicit starts now (clear errors before the first reset)
+            start_vertices(self.layout, self.n_agents, start, None, self.initial_poses)
+
+    # ---- spaces -----------------------------------------------------------------
+    def _build_spaces(self) -> None:
+        n = self.layout.n_vertices
+        inf = np.float32(np.inf)
+        slot = spaces.Box(0.0, inf, (N_SLOTS,), np.float32)
+        fields = {
+            "position": spaces.Box(0.0, 1.0, (2,), np.float32),
+            "degree": spaces.Box(0.0, 1.0, (1,), np.float32),
+            "edge": spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32),
+            "travel_time": slot,
+            "neighbor_idleness": slot,
+            "neighbor_degree": spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32),
+            "agents_at": spaces.Box(0.0, float(self.n_agents), (N_SLOTS,), np.float32),
+            "agents_heading": spaces.Box(0.0, float(self.n_agents), (N_SLOTS,), np.float32),
+        }
+        if self.observation_mode == "global":
+            fields["idleness"] = spaces.Box(0.0, inf, (n,), np.float32)
+        self.observation_space = spaces.Dict(fields)
+        self.action_space = spaces.Discrete(N_SLOTS)
+
+    def _build_static(self) -> None:
+        lay = self.layout
+        nb = lay.neighbor_array
+        safe = np.where(nb >= 0, nb, 0)
+        self._safe_nb = [list(map(int, row)) for row in safe]
+        self._present_mask = [list(map(bool, row)) for row in lay.mask]
+        self._static = []
+        for v in range(lay.n_vertices):
+            mask = lay.mask[v]
+            self._static.append(
+                {
+                    "position": lay.positions_norm[v].astype(np.float32),
+                    "degree": np.array([lay.degrees[v] / 8.0], dtype=np.float32),
+                    "edge": mask.astype(np.float32),
+                    "travel_time": (lay.weight_array[v] * self._tick_to_obs).astype(np.float32),
+                    "neighbor_degree": np.where(mask, lay.degrees[safe[v]] / 8.0, 0.0).astype(
+                        np.float32
+                    ),
+                }
+            )
+        for entry in self._static:
+            for arr in entry.values():
+                arr.flags.writeable = False
+
+    # ---- Gymnasium API -------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        start = self.start
+        if options and "start" in options:
+            start = options["start"]
+        starts = start_vertices(
+            self.layout, self.n_agents, start, self.np_random, self.initial_poses
+        )
+        self.sim.reset(starts)
+        self._last_reward_visits = 0
+        return self._observation(), self._info()
+
+    def step(self, action):
+        sim = self.sim
+        agent = sim.current()
+        v = sim.position[agent]
+        a = int(action)
+        if not (0 <= a < N_SLOTS) or not self._present_mask[v][a]:
+            if self.illegal_action == "raise" or not (0 <= a < N_SLOTS):
+                legal = [DIRECTIONS[k] for k in range(N_SLOTS) if self._present_mask[v][k]]
+                raise ValueError(
+                    f"action {action!r} is not a legal direction at vertex {v}; "
+                    f"legal: {', '.join(legal)} (indices "
+                    f"{[k for k in range(N_SLOTS) if self._present_mask[v][k]]})"
+                )
+            a = int(self.layout.nearest_legal[v][a])
+        sim.depart(agent, a)
+        gained = 0
+        visit_reward = 0
+        truncated = False
+        n_log = len(sim.log)
+        while not sim.needs_decision():
+            if sim.next_event_tick() >= self.horizon_ticks:
+                gained += sim.advance(self.horizon_ticks)
+                truncated = True
+                break
+            gained += sim.advance()
+        if self.reward_mode == "visit":
+            visit_reward = sum(sim.arrival_idleness[n_log:])
+        if self.reward_mode == "idleness":
+            reward = -gained * self._reward_norm
+        else:
+            reward = visit_reward * self._tick_to_obs
+        info = self._info()
+        if truncated:
+            info["metrics"] = self.metrics()
+        return self._observation(), float(reward), False, truncated, info
+
+    def action_masks(self) -> np.ndarray:
+        """Legal directions for the agent deciding now (sb3-contrib's convention)."""
+        return self.layout.mask[self.sim.position[self.sim.current()]].copy()
+
+    def metrics(self) -> dict[str, float]:
+        """Every metric over [warmup, now] (the horizon at an episode's end)."""
+        end = self.sim.tick if self.sim.tick > self.warmup_ticks else self.horizon_ticks
+        return compute_metrics(
+            self.sim.log, self.layout.n_vertices, end, self.seconds_per_tick, self.warmup_ticks
+        )
+
+    def incremental_metrics(self) -> dict[str, float]:
+        """The simulator's incremental figures (no warm-up), to check against the log."""
+        return metrics_from_sim(self.sim, self.sim.tick, self.seconds_per_tick)
+
+    # ---- observation and info ------------------------------------------------------
+    def _observation(self) -> dict[str, np.ndarray]:
+        sim = self.sim
+        agent = sim.current() if sim.needs_decision() else 0
+        v = sim.position[agent]
+        static = self._static[v]
+        nbs = self._safe_nb[v]
+        present = self._present_mask[v]
+        t = sim.tick
+        lv = sim.last_visit
+        k = self._tick_to_obs
+        idle = [(t - lv[u]) * k if p else 0.0 for u, p in zip(nbs, present, strict=True)]
+        at = [sim.present[u] if p else 0 for u, p in zip(nbs, present, strict=True)]
+        heading = [sim.heading[u] if p else 0 for u, p in zip(nbs, present, strict=True)]
+        obs = {key: arr.copy() for key, arr in static.items()}  # fresh arrays per call
+        obs["neighbor_idleness"] = np.array(idle, dtype=np.float32)
+        obs["agents_at"] = np.array(at, dtype=np.float32)
+        obs["agents_heading"] = np.array(heading, dtype=np.float32)
+        if self.observation_mode == "global":
+            obs["idleness"] = (sim.idleness_all() * k).astype(np.float32)
+        return obs
+
+    def _info(self) -> dict[str, Any]:
+        sim = self.sim
+        agent = sim.current() if sim.needs_decision() else 0
+        v = sim.position[agent]
+        n = self.layout.n_vertices
+        spt = self.seconds_per_tick
+        return {
+            "agent": agent,
+            "vertex": v,
+            "time": sim.tick * spt,
+            "action_mask": self.layout.mask[v].copy(),
+            "igi": sim.instantaneous_sum() * spt / n,
+            "iwi": sim.instantaneous_worst() * spt,
+        }
+
+    # ---- rendering ----------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
+            return None
+        from .render import render_ansi, render_rgb
+
+        if self.render_mode == "ansi":
+            return render_ansi(self)
+        if self._renderer is None:
+            from .render import Renderer
+
+            self._renderer = Renderer(self.layout, self._classes)
+        return render_rgb(self, self._renderer)
+
+    def close(self):
+        self._renderer = None
+
+
+def raise_unknown(kwargs: dict) -> None:
+    """Unknown keyword arguments: a ValueError with a did-you-mean."""
+    import inspect
+
+    params = inspect.signature(TopoPatrolEnv.__init__).parameters
+    known = [p for p in params if p not in ("self", "unknown")]
+    key = next(iter(kwargs))
+    close = difflib.get_close_matches(key, known, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    raise ValueError(
+        f"TopoPatrol-v0: unknown argument '{key}'{hint} (arguments: {', '.join(known)})"
+    )
