@@ -152,10 +152,8 @@ class TopoPatrolEnv(gym.Env):
         self._build_static()
         self.sim = PatrolSim(self.layout, self.n_agents)
         self._renderer = None
-        if start not in ("spread", "random") and not (
-            isinstance(start, str) and start.startswith("poses:")
-        ):
-            # validate explicit starts now (clear errors before the first reset)
+        if not (isinstance(start, str) and start in ("spread", "random")):
+            # explicit ids and poses need no randomness: check them now, not at reset
             start_vertices(self.layout, self.n_agents, start, None, self.initial_poses)
 
     # ---- spaces -----------------------------------------------------------------
@@ -217,6 +215,8 @@ class TopoPatrolEnv(gym.Env):
 
     def step(self, action):
         sim = self.sim
+        if not getattr(sim, "_deciding", None):
+            raise RuntimeError("TopoPatrol-v0: the episode is over (or not started); call reset()")
         agent = sim.current()
         v = sim.position[agent]
         a = int(action)
@@ -253,7 +253,14 @@ class TopoPatrolEnv(gym.Env):
 
     def action_masks(self) -> np.ndarray:
         """Legal directions for the agent deciding now (sb3-contrib's convention)."""
-        return self.layout.mask[self.sim.position[self.sim.current()]].copy()
+        return self.layout.mask[self.sim.position[self._focus_agent()]].copy()
+
+    def _focus_agent(self) -> int:
+        """The agent deciding now; once the episode is over, the next one to arrive."""
+        sim = self.sim
+        if sim.needs_decision():
+            return sim.current()
+        return sim._events[0][1] if sim._events else 0
 
     def metrics(self) -> dict[str, float]:
         """Every metric over [warmup, now] (the horizon at an episode's end)."""
@@ -269,7 +276,7 @@ class TopoPatrolEnv(gym.Env):
     # ---- observation and info ------------------------------------------------------
     def _observation(self) -> dict[str, np.ndarray]:
         sim = self.sim
-        agent = sim.current() if sim.needs_decision() else 0
+        agent = self._focus_agent()
         v = sim.position[agent]
         static = self._static[v]
         nbs = self._safe_nb[v]
@@ -290,7 +297,7 @@ class TopoPatrolEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         sim = self.sim
-        agent = sim.current() if sim.needs_decision() else 0
+        agent = self._focus_agent()
         v = sim.position[agent]
         n = self.layout.n_vertices
         spt = self.seconds_per_tick

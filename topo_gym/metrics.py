@@ -113,12 +113,15 @@ def metrics_from_sim(sim, horizon_ticks: float, seconds_per_tick: float) -> dict
     sums = np.asarray(sim.interval_sum, dtype=np.float64)
     per_vertex = np.divide(sums, counts, out=np.zeros(n), where=counts > 0)
     total_visits = int(counts.sum())
-    all_sum = float(sums.sum())
-    all_sumsq = float(sum(sim.interval_sumsq))
-    mean_iv = all_sum / total_visits if total_visits else 0.0
-    var_iv = all_sumsq / total_visits - mean_iv**2 if total_visits else 0.0
+    int_sum = sum(sim.interval_sum)
+    int_sumsq = sum(sim.interval_sumsq)
+    mean_iv = int_sum / total_visits if total_visits else 0.0
+    # exact integer numerator: n * sum(x^2) - (sum x)^2
+    var_iv = (
+        (total_visits * int_sumsq - int_sum * int_sum) / total_visits**2 if total_visits else 0.0
+    )
     out = {
-        "agi": sim.integral2 / (2.0 * n * horizon_ticks),
+        "agi": sim.integral2 / (2.0 * n * horizon_ticks) if horizon_ticks else 0.0,
         "wi": float(sim.worst_idleness),
         "avg_idleness": float(per_vertex.mean()),
         "worst_avg_idleness": float(per_vertex.max()),

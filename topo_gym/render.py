@@ -20,7 +20,8 @@ class Renderer:
         g = layout.graph
         h, w = g.map.height, g.map.width
         pos = layout.positions
-        if classes is None or classes.shape != (h, w):
+        outside = (pos[:, 0] < 0) | (pos[:, 1] < 0) | (pos[:, 0] >= w) | (pos[:, 1] >= h)
+        if classes is None or classes.shape != (h, w) or outside.any():
             # a bare graph: a canvas around the vertices
             lo, hi = pos.min(axis=0) - 10, pos.max(axis=0) + 10
             self.offset = lo

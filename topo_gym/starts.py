@@ -41,6 +41,11 @@ def start_vertices(
     bad = [v for v in ids if not 0 <= v < n]
     if bad:
         raise ValueError(f"start: vertex {bad[0]} out of range (the graph has vertices 0..{n - 1})")
+    twice = sorted({v for v in ids if ids.count(v) > 1})
+    if twice:
+        raise ValueError(
+            f"start: vertex {twice[0]} is listed twice; agents start on distinct vertices"
+        )
     return ids
 
 
