@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test lint format figures bench maps clean
+.PHONY: demo test lint format figures bench maps graphs baselines clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -46,6 +46,19 @@ figures: $(VENV)/.dev
 bench: $(VENV)/.dev
 	$(BIN)/python benchmarks/extraction.py
 	$(BIN)/python benchmarks/env.py
+
+ANCHORS ?= ../shared/anchors/patrolling_sim
+SUITE_MAPS := grid example cumberland 1r5 broughton DIAG_labs DIAG_floor1
+
+# Our own graphs of patrolling_sim's maps (for configs/eval/extracted.yaml)
+graphs: $(VENV)/.core
+	mkdir -p out/graphs
+	for m in $(SUITE_MAPS); do $(BIN)/topo-extract $(ANCHORS)/maps/$$m/$$m.yaml --config configs/maps/$$m.yaml -o out/graphs/$$m.graph || exit 1; done
+
+# The baseline tables (docs/baselines.md is written from out/eval/patrolling_sim)
+baselines: $(VENV)/.dev graphs
+	$(BIN)/topo-eval --config configs/eval/patrolling_sim.yaml -o out/eval/patrolling_sim --resume
+	$(BIN)/topo-eval --config configs/eval/extracted.yaml -o out/eval/extracted --resume
 
 # Regenerate the bundled maps and their graphs
 maps: $(VENV)/.core

@@ -1,0 +1,122 @@
+"""The policy interface every strategy implements, learned or hand-written.
+
+A policy acts through the env: at each decision it gets the observation and
+info of the agent standing at a vertex (``info["agent"]``, ``info["vertex"]``)
+and may read, never write, the simulator's state through ``env.unwrapped``:
+
+- ``env.unwrapped.layout``: the graph as slot tables (``slot_neighbor[v][k]``,
+  ``slot_weight[v][k]`` in pixel steps, ``mask``, ``degrees``, ``positions``,
+  ``graph`` the TopoGraph), see :mod:`topo_gym.layout`;
+- ``env.unwrapped.sim``: ``tick`` (pixel steps), ``last_visit`` (shared table,
+  ticks), ``own_last_visit[agent]`` (the agent's own table), ``position``,
+  ``destination`` and ``moving`` per agent (a moving agent has announced its
+  destination), ``heading[v]`` (agents on their way to v);
+- ``env.unwrapped.seconds_per_tick`` (idleness in seconds = ticks x that).
+
+Each policy keeps its per-agent state (planned routes) itself and draws every
+random choice from the generator seeded in :meth:`Policy.reset`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+class Policy:
+    """Base class: ``reset(env, seed)`` after each ``env.reset``, then ``act`` per decision."""
+
+    name: str = "policy"
+    #: True if the strategy uses the shared (communicated) idleness table
+    communicates: bool = False
+
+    def __init__(self, **params: Any):
+        if params:
+            raise ValueError(f"{self.name}: unknown parameters {sorted(params)}")
+        self.rng = np.random.default_rng(0)
+
+    def reset(self, env, seed: int | None = None) -> None:
+        """Start of an episode: reseed and rebuild per-episode state."""
+        self.rng = np.random.default_rng(seed)
+        self.env = env.unwrapped
+        self.layout = self.env.layout
+        self.sim = self.env.sim
+
+    def act(self, obs: dict, info: dict) -> int:
+        """The direction slot (0..7) for agent ``info["agent"]`` at ``info["vertex"]``."""
+        raise NotImplementedError
+
+    # ---- helpers shared by the strategies ------------------------------------------
+    def idleness_seconds(self, agent: int, vertices, shared: bool | None = None) -> np.ndarray:
+        """Idleness (s) of ``vertices`` as ``agent`` knows it (shared or own table)."""
+        sim = self.sim
+        table = (
+            sim.last_visit
+            if (self.communicates if shared is None else shared)
+            else (sim.own_last_visit[agent])
+        )
+        t = sim.tick
+        return np.array([(t - table[v]) for v in vertices], dtype=float) * self.env.seconds_per_tick
+
+    def slot_to(self, v: int, u: int) -> int:
+        """The slot of the edge v -> u (the cheapest if several)."""
+        lay = self.layout
+        best, best_w = -1, None
+        for k, (n, w) in enumerate(zip(lay.slot_neighbor[v], lay.slot_weight[v], strict=True)):
+            if n == u and (best_w is None or w < best_w):
+                best, best_w = k, w
+        if best < 0:
+            raise ValueError(f"{self.name}: no edge from vertex {v} to {u}")
+        return best
+
+    def neighbour_slots(self, v: int) -> list[int]:
+        return [k for k, n in enumerate(self.layout.slot_neighbor[v]) if n >= 0]
+
+    def pick(self, candidates: list[int], scores: np.ndarray, best: str = "max") -> int:
+        """The candidate with the best score; ties broken uniformly with the seeded rng."""
+        scores = np.asarray(scores, dtype=float)
+        target = scores.max() if best == "max" else scores.min()
+        tied = [
+            c
+            for c, s in zip(candidates, scores, strict=True)
+            if np.isclose(s, target, rtol=0, atol=1e-12)
+        ]
+        return tied[0] if len(tied) == 1 else tied[int(self.rng.integers(len(tied)))]
+
+
+def run_episode(env, policy: Policy, seed: int) -> dict:
+    """One episode of ``policy`` on ``env`` from ``env.reset(seed=seed)``; returns the metrics."""
+    obs, info = env.reset(seed=seed)
+    policy.reset(env, seed)
+    truncated = terminated = False
+    while not (truncated or terminated):
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+    return info["metrics"]
+
+
+# ---- shared by agents.reactive and agents.bayesian -----------------------------------
+def distinct_neighbours(layout) -> list[list[tuple[int, int, int]]]:
+    """Per vertex, its distinct neighbours as ``(neighbour, slot, cost_px)``, in slot order.
+
+    Parallel edges to the same neighbour collapse to the cheapest one (lowest slot on a
+    tie): the strategies choose a vertex, then take the cheapest edge to it. O(edges);
+    the policies build it once per episode in ``reset``.
+    """
+    table = []
+    for nbrs, weights in zip(layout.slot_neighbor, layout.slot_weight, strict=True):
+        best: dict[int, tuple[int, int]] = {}
+        for k, (u, w) in enumerate(zip(nbrs, weights, strict=True)):
+            if u >= 0 and (u not in best or w < best[u][1]):
+                best[u] = (k, int(w))
+        table.append(sorted(((u, k, w) for u, (k, w) in best.items()), key=lambda e: e[1]))
+    return table
+
+
+def pick_best(rng: np.random.Generator, candidates, scores, atol: float = 1e-12):
+    """Vectorised :meth:`Policy.pick` (highest score; ties uniform with ``rng``, same draws)."""
+    scores = np.asarray(scores, dtype=float)
+    tied = np.flatnonzero(np.abs(scores - scores.max()) <= atol)
+    if len(tied) == 1:
+        return candidates[int(tied[0])]
+    return candidates[int(tied[int(rng.integers(len(tied)))])]

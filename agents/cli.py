@@ -1,0 +1,119 @@
+"""``topo-eval``: run a grid of maps x team sizes x policies x seeds and write the results."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):
+        raise ValueError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="topo-eval", description=__doc__)
+    p.add_argument("--config", type=Path, help="suite YAML (defaults block + maps/agents/policies)")
+    p.add_argument(
+        "--maps", nargs="+", help="bundled map names or paths (.graph, .json, .yaml, image)"
+    )
+    p.add_argument("--agents", nargs="+", type=int, help="team sizes")
+    p.add_argument("--policies", nargs="+", help="strategy names, or ppo:PATH for a learned model")
+    p.add_argument("--seeds", type=int, help="run seeds 0..N-1 (start positions and tie-breaks)")
+    p.add_argument("--horizon", type=float, help="simulated seconds per run")
+    p.add_argument("--warmup", type=float, help="seconds excluded from every figure")
+    p.add_argument("--speed", type=float, help="agent speed, m/s")
+    p.add_argument("--workers", type=int, help="processes (default: all cores)")
+    p.add_argument(
+        "--resume", action="store_true", help="keep the rows in OUT/results.csv, run the rest"
+    )
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    return p
+
+
+SUITE_KEYS = ("maps", "agents", "policies", "seeds", "horizon", "warmup", "speed")
+
+
+def load_suite(path: Path) -> dict:
+    """A suite YAML: ``defaults:`` (seeds, horizon, warmup, speed) plus maps/agents/policies.
+
+    Relative map paths are resolved from the YAML's folder.
+    """
+    if not path.is_file():
+        raise ValueError(f"{path}: no such config file")
+    try:
+        doc = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(doc, dict):
+        raise ValueError(f"{path}: expected a mapping")
+    out = dict(doc.get("defaults") or {})
+    for key, value in doc.items():
+        if key in ("defaults", "description"):
+            continue
+        if key not in SUITE_KEYS:
+            import difflib
+
+            close = difflib.get_close_matches(key, SUITE_KEYS, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise ValueError(f"{path}: unknown key '{key}'{hint}")
+        out[key] = value
+    maps = []
+    for m in out.get("maps", []):
+        candidate = (path.parent / str(m)).resolve()
+        maps.append(str(candidate) if ("/" in str(m) and candidate.exists()) else str(m))
+    if maps:
+        out["maps"] = maps
+    return out
+
+
+def run(argv: list[str] | None = None) -> str:
+    from .evaluate import evaluate
+
+    args = build_parser().parse_args(argv)
+    suite = load_suite(args.config) if args.config else {}
+    for key in SUITE_KEYS:
+        value = getattr(args, key)
+        if value is not None:
+            suite[key] = value
+    missing = [k for k in ("maps", "agents", "policies") if not suite.get(k)]
+    if missing:
+        raise ValueError(f"missing --{' --'.join(missing)} (or a --config suite naming them)")
+    rows = evaluate(
+        suite["maps"],
+        suite["agents"],
+        suite["policies"],
+        seeds=int(suite.get("seeds", 3)),
+        horizon=float(suite.get("horizon", 1800.0)),
+        warmup=float(suite.get("warmup", 0.0)),
+        speed=float(suite.get("speed", 1.0)),
+        out_dir=args.output,
+        resume=args.resume,
+        workers=args.workers,
+        progress=not args.no_progress,
+        config=suite,
+    )
+    return f"{len(rows)} runs -> {args.output}/results.csv, results.json, results.md"
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        print(run(argv))
+    except KeyboardInterrupt:
+        print(
+            "topo-eval: interrupted; finished rows are in results.csv (use --resume)",
+            file=sys.stderr,
+        )
+        return 130
+    except (ValueError, OSError, ImportError) as exc:
+        print(f"topo-eval: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,393 @@
+"""Evaluation grid: maps x team sizes x policies x seeds, one episode each.
+
+Every run builds ``TopoPatrol-v0`` with the same seeded start positions for
+every policy (``start="spread"``, seeded by the run's seed), so policies are
+compared from the same places. Rows are appended to ``results.csv`` as runs
+finish (an interrupted grid keeps what finished; ``resume=True`` skips it),
+runs are spread over the CPU cores with the standard library's process pool,
+and at the end ``results.json`` (rows, curves, provenance), ``results.md``
+(tables with 95 % confidence intervals and lower bounds) and plots are written.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import sys
+import time
+from collections.abc import Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from extraction.atomic import atomic_write_text
+
+CSV_COLUMNS = (
+    "map",
+    "n_agents",
+    "policy",
+    "seed",
+    "agi",
+    "wi",
+    "avg_idleness",
+    "worst_avg_idleness",
+    "stddev_idleness",
+    "median_idleness",
+    "min_interval",
+    "mean_interval",
+    "stddev_interval",
+    "max_interval",
+    "visits",
+    "avg_visits",
+    "cycles",
+    "speed",
+    "horizon",
+    "warmup",
+    "wall_s",
+)
+KEY_COLUMNS = ("map", "n_agents", "policy", "seed", "speed", "horizon", "warmup")
+CURVE_POINTS = 60
+
+
+@dataclass(frozen=True)
+class Job:
+    map: str
+    n_agents: int
+    policy: str
+    seed: int
+    horizon: float
+    warmup: float
+    speed: float
+
+    def key(self) -> tuple:
+        return (
+            self.map,
+            self.n_agents,
+            self.policy,
+            self.seed,
+            self.speed,
+            self.horizon,
+            self.warmup,
+        )
+
+
+def _policy(spec: str):
+    from . import make_policy
+
+    if spec.startswith("ppo:"):
+        return make_policy("ppo", path=spec[len("ppo:") :])
+    return make_policy(spec)
+
+
+def run_job(job: Job) -> dict:
+    """One episode; returns its row (CSV columns) plus the IGI curve."""
+    from topo_gym.env import TopoPatrolEnv
+
+    t0 = time.perf_counter()
+    env = TopoPatrolEnv(
+        map=job.map,
+        n_agents=job.n_agents,
+        speed=job.speed,
+        horizon=job.horizon,
+        warmup=job.warmup,
+        start="spread",
+    )
+    policy = _policy(job.policy)
+    obs, info = env.reset(seed=job.seed)
+    policy.reset(env, job.seed)
+    truncated = False
+    while not truncated:
+        obs, _, _, truncated, info = env.step(policy.act(obs, info))
+    row = {
+        "map": job.map,
+        "n_agents": job.n_agents,
+        "policy": job.policy,
+        "seed": job.seed,
+        **{k: info["metrics"][k] for k in CSV_COLUMNS if k in info["metrics"]},
+        "speed": job.speed,
+        "horizon": job.horizon,
+        "warmup": job.warmup,
+        "wall_s": round(time.perf_counter() - t0, 4),
+    }
+    row["curve"] = igi_curve(
+        env.sim.log, env.layout.n_vertices, env.horizon_ticks, env.seconds_per_tick
+    )
+    return row
+
+
+def igi_curve(log, n: int, horizon_ticks: float, spt: float, points: int = CURVE_POINTS) -> list:
+    """IGI (s) at ``points`` evenly spaced times in (0, horizon]."""
+    times = np.linspace(horizon_ticks / points, horizon_ticks, points)
+    out = []
+    last = np.zeros(n, dtype=np.int64)
+    total = 0
+    i = 0
+    for t in times:
+        while i < len(log) and log[i][0] <= t:
+            tick, v, _ = log[i]
+            total += tick - last[v]
+            last[v] = tick
+            i += 1
+        out.append(float((n * t - total) / n * spt))
+    return out
+
+
+def _validate(maps: list[str], teams: list[int], policies: list[str]) -> dict[str, int]:
+    """Load every map once and check every policy name before any run starts."""
+    from topo_gym.layout import Layout
+    from topo_gym.maps import resolve
+
+    from . import POLICIES
+
+    for p in policies:
+        name = "ppo" if p.startswith("ppo:") else p
+        if name not in POLICIES or p == "ppo":
+            _policy(p)  # raises with the list of names / the missing path
+        if p.startswith("ppo:") and not Path(p[4:]).exists():
+            raise ValueError(f"policy {p}: no such model file {p[4:]}")
+    sizes = {}
+    for m in maps:
+        try:
+            layout = Layout(resolve(m).graph, str(m))
+        except ValueError as exc:
+            raise ValueError(f"map {m}: {exc}") from None
+        sizes[m] = layout.n_vertices
+        for k in teams:
+            if not 1 <= k <= layout.n_vertices:
+                raise ValueError(
+                    f"team of {k} agents does not fit map {m} ({layout.n_vertices} vertices)"
+                )
+    return sizes
+
+
+def _read_done(csv_path: Path) -> list[dict]:
+    if not csv_path.is_file():
+        return []
+    with csv_path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    out = []
+    for r in rows:
+        try:
+            r["n_agents"] = int(r["n_agents"])
+            r["seed"] = int(r["seed"])
+            for k in ("speed", "horizon", "warmup"):
+                r[k] = float(r[k])
+        except (KeyError, ValueError):
+            continue  # a half-written last line of an interrupted run
+        for k in CSV_COLUMNS:
+            if k not in KEY_COLUMNS and k in r and k != "policy":
+                try:
+                    r[k] = float(r[k])
+                except ValueError:
+                    pass
+        out.append(r)
+    return out
+
+
+def _key_of_row(r: dict) -> tuple:
+    return tuple(r[k] for k in KEY_COLUMNS)
+
+
+def evaluate(
+    maps: Iterable[str],
+    teams: Iterable[int],
+    policies: Iterable[str],
+    seeds: int | Iterable[int] = 3,
+    horizon: float = 1800.0,
+    warmup: float = 0.0,
+    speed: float = 1.0,
+    out_dir: str | os.PathLike | None = None,
+    resume: bool = False,
+    workers: int | None = None,
+    progress: bool = True,
+    config: dict | None = None,
+) -> list[dict]:
+    """Run the grid and return one row per (map, team size, policy, seed).
+
+    With ``out_dir``, rows are appended to ``out_dir/results.csv`` as they finish
+    and the JSON, markdown and plots are written at the end; ``resume`` keeps
+    the rows already there and runs only the missing ones.
+    """
+    maps, teams, policies = [str(m) for m in maps], [int(k) for k in teams], list(policies)
+    seed_list = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
+    if not maps or not teams or not policies or not seed_list:
+        raise ValueError("evaluate needs at least one map, team size, policy and seed")
+    if horizon <= 0 or not 0 <= warmup < horizon:
+        raise ValueError(f"need horizon > 0 and 0 <= warmup < horizon, got {horizon}, {warmup}")
+    _validate(maps, teams, policies)
+    jobs = [
+        Job(m, k, p, s, float(horizon), float(warmup), float(speed))
+        for m in maps
+        for k in teams
+        for p in policies
+        for s in seed_list
+    ]
+    out = Path(out_dir) if out_dir is not None else None
+    rows: list[dict] = []
+    csv_path = None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        csv_path = out / "results.csv"
+        if resume:
+            rows = _read_done(csv_path)
+        elif csv_path.exists():
+            raise ValueError(f"{csv_path} exists; pass resume=True (--resume) or another folder")
+    done = {_key_of_row(r) for r in rows}
+    todo = [j for j in jobs if j.key() not in done]
+    curves: dict[tuple, list] = {}
+    writer_file = None
+    if csv_path is not None:
+        new = not csv_path.exists() or csv_path.stat().st_size == 0
+        writer_file = csv_path.open("a", newline="")
+        writer = csv.DictWriter(writer_file, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+        if new:
+            writer.writeheader()
+            writer_file.flush()
+    bar = _progress(len(todo), progress)
+    try:
+        for row in _run_all(todo, workers):
+            curves[_key_of_row(row)] = row.pop("curve")
+            rows.append(row)
+            if writer_file is not None:
+                writer.writerow(row)
+                writer_file.flush()
+            bar.update(1)
+    finally:
+        bar.close()
+        if writer_file is not None:
+            writer_file.close()
+    rows.sort(
+        key=lambda r: (
+            maps.index(r["map"]) if r["map"] in maps else 0,
+            r["n_agents"],
+            policies.index(r["policy"]) if r["policy"] in policies else 0,
+            r["seed"],
+        )
+    )
+    if out is not None:
+        from .report import write_reports
+
+        write_reports(
+            out,
+            rows,
+            curves,
+            maps,
+            teams,
+            policies,
+            float(speed),
+            float(horizon),
+            float(warmup),
+            config,
+        )
+    return rows
+
+
+def _run_all(jobs: list[Job], workers: int | None):
+    workers = workers if workers is not None else (os.cpu_count() or 1)
+    if workers <= 1 or len(jobs) <= 1:
+        for j in jobs:
+            yield run_job(j)
+        return
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(run_job, j) for j in jobs]
+        try:
+            for f in as_completed(futures):
+                yield f.result()
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+
+
+class _Bar:
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.n, self.enabled = total, 0, enabled and total > 0
+        self._tqdm = None
+        if self.enabled:
+            try:
+                from tqdm import tqdm
+
+                self._tqdm = tqdm(total=total, unit="run", file=sys.stderr)
+            except ImportError:
+                self._tqdm = None
+
+    def update(self, k: int) -> None:
+        self.n += k
+        if self._tqdm is not None:
+            self._tqdm.update(k)
+        elif self.enabled:
+            print(f"\r{self.n}/{self.total} runs", end="", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self._tqdm is not None:
+            self._tqdm.close()
+        elif self.enabled:
+            print(file=sys.stderr)
+
+
+def _progress(total: int, enabled: bool) -> _Bar:
+    return _Bar(total, enabled)
+
+
+def mean_ci(values: list[float]) -> tuple[float, float]:
+    """Mean and half-width of the 95 % Student-t confidence interval (0 for one value)."""
+    x = np.asarray(values, dtype=float)
+    if len(x) == 0:
+        return math.nan, math.nan
+    if len(x) == 1:
+        return float(x[0]), 0.0
+    return float(x.mean()), float(t975(len(x) - 1) * x.std(ddof=1) / math.sqrt(len(x)))
+
+
+# two-sided 95 % quantiles of Student's t by degrees of freedom (1..30), then normal
+_T975 = (
+    12.706,
+    4.303,
+    3.182,
+    2.776,
+    2.571,
+    2.447,
+    2.365,
+    2.306,
+    2.262,
+    2.228,
+    2.201,
+    2.179,
+    2.160,
+    2.145,
+    2.131,
+    2.120,
+    2.110,
+    2.101,
+    2.093,
+    2.086,
+    2.080,
+    2.074,
+    2.069,
+    2.064,
+    2.060,
+    2.056,
+    2.052,
+    2.048,
+    2.045,
+    2.042,
+)
+
+
+def t975(dof: int) -> float:
+    return _T975[dof - 1] if 1 <= dof <= len(_T975) else 1.960
+
+
+def rows_to_csv(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+__all__ = ["CSV_COLUMNS", "Job", "evaluate", "mean_ci", "run_job", "atomic_write_text"]

@@ -1,0 +1,113 @@
+"""Turn an evaluation folder into docs/baselines.md (+ its plots), with the sanity checks.
+
+    python -m agents.publish out/eval/patrolling_sim -o docs/baselines.md
+
+The checks are computed from the rows, reported, not tuned: is RAND the worst
+strategy (highest mean AGI) on every map and team size, and do the
+coordinated strategies (SEBS, CBLS, DTAG, MSP, TSP) beat the reactive ones
+(RAND, CR, HCR, HPCC) by more with large teams than with small ones.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from extraction.atomic import atomic_write_text
+
+COORDINATED = ("SEBS", "CBLS", "DTAG", "MSP", "TSP")
+REACTIVE = ("RAND", "CR", "HCR", "HPCC")
+
+
+def sanity(rows: list[dict]) -> list[str]:
+    out = []
+    maps = sorted({r["map"] for r in rows})
+    teams = sorted({int(r["n_agents"]) for r in rows})
+    policies = sorted({r["policy"] for r in rows})
+
+    def mean(m, k, p, metric="agi"):
+        v = [
+            float(r[metric])
+            for r in rows
+            if r["map"] == m and int(r["n_agents"]) == k and r["policy"] == p
+        ]
+        return float(np.mean(v)) if v else np.nan
+
+    if "RAND" in policies:
+        worst = total = 0
+        for m in maps:
+            for k in teams:
+                means = {p: mean(m, k, p) for p in policies}
+                means = {p: v for p, v in means.items() if not np.isnan(v)}
+                if means:
+                    total += 1
+                    worst += max(means, key=means.get) == "RAND"
+        out.append(f"RAND has the highest mean AGI in {worst} of {total} (map, team size) cells.")
+    co = [p for p in COORDINATED if p in policies]
+    re = [p for p in REACTIVE if p in policies]
+    if co and re and len(teams) >= 2:
+        small, large = teams[0], teams[-1]
+        wins = 0
+        for m in maps:
+
+            def gap(k, m=m):
+                best_co = np.nanmin([mean(m, k, p) for p in co])
+                best_re = np.nanmin([mean(m, k, p) for p in re])
+                return best_re / best_co  # > 1: coordinated ahead
+
+            g_small, g_large = gap(small), gap(large)
+            wins += g_large > g_small
+            out.append(
+                f"{Path(m).stem}: best reactive / best coordinated AGI = {g_small:.2f} with "
+                f"{small} agent(s), {g_large:.2f} with {large}."
+            )
+        out.append(
+            f"The coordinated strategies pull further ahead with {large} agents than with "
+            f"{small} on {wins} of {len(maps)} maps."
+        )
+    return out
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("folder", type=Path, help="an evaluation output folder (results.json)")
+    ap.add_argument("-o", "--output", type=Path, default=Path("docs/baselines.md"))
+    ap.add_argument("--command", default="make baselines", help="how the folder was made")
+    args = ap.parse_args(argv)
+    record = json.loads((args.folder / "results.json").read_text())
+    rows = record["rows"]
+    figures = args.output.parent / args.output.stem
+    figures.mkdir(parents=True, exist_ok=True)
+    pictures = sorted(args.folder.glob("*.png"))
+    for png in pictures:
+        shutil.copyfile(png, figures / png.name)
+    prov = record["provenance"]
+    cfg = record["config"]
+    lines = [
+        "# Baselines: patrolling_sim's strategies on its own graphs",
+        "",
+        f"Made by `{args.command}` (suite `configs/eval/patrolling_sim.yaml`): "
+        f"{len(rows)} runs, horizon {cfg.get('horizon')} s, warm-up {cfg.get('warmup', 0)} s, "
+        f"{cfg.get('seeds')} seeds, speed {cfg.get('speed', 1.0)} m/s; commit "
+        f"`{(prov.get('commit') or 'unknown')[:12]}`, Python {prov.get('python')}.",
+        "",
+        "## Sanity checks (reported, not tuned)",
+        "",
+        *[f"- {line}" for line in sanity(rows)],
+        "",
+    ]
+    body = (args.folder / "results.md").read_text().split("\n", 1)[1]
+    lines.append(body.replace("\n## ", "\n### ").lstrip("\n"))
+    lines += ["", "## Plots", ""]
+    for png in pictures:
+        lines.append(f"![{png.stem}]({figures.name}/{png.name})")
+    atomic_write_text(args.output, "\n".join(lines) + "\n")
+    print(f"{args.output}: {len(rows)} runs, {len(pictures)} plots")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,190 @@
+"""The evaluation harness: grid, CSV as rows finish, resume, reports, CLI errors."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from agents import evaluate
+from agents.cli import main as eval_main
+from agents.evaluate import CSV_COLUMNS, mean_ci, t975
+
+REQUIRED = (
+    "map",
+    "n_agents",
+    "policy",
+    "seed",
+    "agi",
+    "wi",
+    "avg_idleness",
+    "worst_avg_idleness",
+    "stddev_idleness",
+    "visits",
+    "cycles",
+    "speed",
+    "horizon",
+)
+
+
+def read_csv(path):
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_grid_rows_and_reports(tmp_path):
+    rows = evaluate(
+        ["office", "lab"],
+        [1, 2],
+        ["RAND", "CR"],
+        seeds=2,
+        horizon=120,
+        out_dir=tmp_path,
+        workers=2,
+        progress=False,
+    )
+    assert len(rows) == 2 * 2 * 2 * 2
+    assert set(REQUIRED) <= set(CSV_COLUMNS)
+    on_disk = read_csv(tmp_path / "results.csv")
+    assert len(on_disk) == len(rows)
+    assert set(REQUIRED) <= set(on_disk[0])
+    record = json.loads((tmp_path / "results.json").read_text())
+    assert record["provenance"]["commit"] is None or len(record["provenance"]["commit"]) == 40
+    assert "numpy" in record["provenance"]["packages"]
+    assert len(record["rows"]) == len(rows) and len(record["curves"]) == len(rows)
+    md = (tmp_path / "results.md").read_text()
+    assert "## office" in md and "## lab" in md and "**" in md
+    # same seed -> same start positions for every policy and the same result on a rerun
+    again = evaluate(["office"], [2], ["RAND"], seeds=[1], horizon=120, workers=1, progress=False)
+    first = [
+        r
+        for r in rows
+        if r["map"] == "office" and r["n_agents"] == 2 and r["policy"] == "RAND" and r["seed"] == 1
+    ][0]
+    assert again[0]["agi"] == first["agi"] and again[0]["wi"] == first["wi"]
+
+
+def test_resume_skips_finished_rows(tmp_path):
+    evaluate(
+        ["lab"], [1], ["RAND"], seeds=2, horizon=60, out_dir=tmp_path, workers=1, progress=False
+    )
+    before = read_csv(tmp_path / "results.csv")
+    with pytest.raises(ValueError, match="resume"):
+        evaluate(["lab"], [1], ["RAND"], seeds=3, horizon=60, out_dir=tmp_path, progress=False)
+    rows = evaluate(
+        ["lab"],
+        [1],
+        ["RAND"],
+        seeds=3,
+        horizon=60,
+        out_dir=tmp_path,
+        resume=True,
+        workers=1,
+        progress=False,
+    )
+    after = read_csv(tmp_path / "results.csv")
+    assert len(rows) == 3 and len(after) == 3
+    assert after[:2] == before  # the finished rows are kept as they were
+
+
+def test_mean_ci():
+    assert mean_ci([2.0]) == (2.0, 0.0)
+    mu, half = mean_ci([1.0, 2.0, 3.0])
+    assert mu == 2.0 and half == pytest.approx(t975(2) * 1.0 / 3**0.5)
+    assert t975(1) == 12.706 and t975(100) == 1.96
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--maps", "office", "--agents", "1", "--policies", "HRC"], "unknown policy"),
+        (["--maps", "nowhere.graph", "--agents", "1", "--policies", "RAND"], "no such file"),
+        (["--maps", "office", "--agents", "10000", "--policies", "RAND"], "does not fit"),
+        (["--maps", "office", "--policies", "RAND"], "missing --agents"),
+    ],
+)
+def test_cli_bad_input_one_line_exit_2(tmp_path, capfd, args, words):
+    out = tmp_path / "run"
+    code = eval_main([*args, "--seeds", "1", "--horizon", "30", "--no-progress", "-o", str(out)])
+    err = capfd.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and words in err
+    assert not (out / "results.csv").exists()
+
+
+def test_cli_bad_input_keeps_finished_rows(tmp_path, capfd):
+    out = tmp_path / "run"
+    assert (
+        eval_main(
+            [
+                "--maps",
+                "lab",
+                "--agents",
+                "1",
+                "--policies",
+                "RAND",
+                "--seeds",
+                "1",
+                "--horizon",
+                "30",
+                "--no-progress",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    before = (out / "results.csv").read_text()
+    code = eval_main(
+        [
+            "--maps",
+            "lab",
+            "--agents",
+            "1",
+            "--policies",
+            "RAND",
+            "NOPE",
+            "--seeds",
+            "1",
+            "--horizon",
+            "30",
+            "--no-progress",
+            "--resume",
+            "-o",
+            str(out),
+        ]
+    )
+    assert code == 2 and "unknown policy" in capfd.readouterr().err
+    assert (out / "results.csv").read_text() == before
+
+
+def test_unknown_policy_suggests_a_name():
+    from agents import make_policy
+
+    with pytest.raises(ValueError, match="did you mean 'HCR'"):
+        make_policy("hcr")
+
+
+def test_learned_policy_plugs_in(tmp_path):
+    """A saved MaskablePPO model evaluates through `ppo:PATH` like any strategy."""
+    import torch
+    from sb3_contrib import MaskablePPO
+
+    from topo_gym.env import TopoPatrolEnv
+
+    torch.set_num_threads(1)
+    env = TopoPatrolEnv(map="lab", n_agents=2, horizon=120)
+    model = MaskablePPO("MultiInputPolicy", env, n_steps=64, batch_size=64, seed=0, device="cpu")
+    model.learn(128)
+    path = tmp_path / "model.zip"
+    model.save(path)
+    rows = evaluate(
+        ["lab"], [2], [f"ppo:{path}", "RAND"], seeds=1, horizon=120, workers=1, progress=False
+    )
+    assert [r["policy"] for r in rows] == [f"ppo:{path}", "RAND"]
+    assert all(r["visits"] > 0 for r in rows)
+    with pytest.raises(ValueError, match="no such model"):
+        evaluate(
+            ["lab"], [2], [f"ppo:{tmp_path / 'missing.zip'}"], seeds=1, horizon=60, progress=False
+        )
