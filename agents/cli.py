@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-import yaml
+from extraction.yamlio import read_mapping, unknown_key
 
 
 class _Parser(argparse.ArgumentParser):
@@ -43,24 +43,13 @@ def load_suite(path: Path) -> dict:
 
     Relative map paths are resolved from the YAML's folder.
     """
-    if not path.is_file():
-        raise ValueError(f"{path}: no such config file")
-    try:
-        doc = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    if not isinstance(doc, dict):
-        raise ValueError(f"{path}: expected a mapping")
+    doc = read_mapping(path)
     out = dict(doc.get("defaults") or {})
     for key, value in doc.items():
         if key in ("defaults", "description"):
             continue
         if key not in SUITE_KEYS:
-            import difflib
-
-            close = difflib.get_close_matches(key, SUITE_KEYS, n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise ValueError(f"{path}: unknown key '{key}'{hint}")
+            raise unknown_key(str(path), key, SUITE_KEYS)
         out[key] = value
     maps = []
     for m in out.get("maps", []):

@@ -25,25 +25,14 @@ from pathlib import Path
 import numpy as np
 
 from extraction.atomic import atomic_write_text
+from topo_gym.metrics import METRIC_NAMES
 
 CSV_COLUMNS = (
     "map",
     "n_agents",
     "policy",
     "seed",
-    "agi",
-    "wi",
-    "avg_idleness",
-    "worst_avg_idleness",
-    "stddev_idleness",
-    "median_idleness",
-    "min_interval",
-    "mean_interval",
-    "stddev_interval",
-    "max_interval",
-    "visits",
-    "avg_visits",
-    "cycles",
+    *METRIC_NAMES,
     "speed",
     "horizon",
     "warmup",

@@ -45,11 +45,9 @@ Decided corner cases (the source leaves them open or they do not arise there):
 
 from __future__ import annotations
 
-import heapq
-
 import numpy as np
 
-from topo_gym.paths import dijkstra
+from topo_gym.paths import dijkstra, shortest_path_tree
 
 from .base import Policy, distinct_neighbours, pick_best
 
@@ -202,28 +200,10 @@ class HeuristicPathfinderCognitive(_Reactive):
         return self._route(vertex, goal, self.arc_costs(agent))
 
     def _route(self, source: int, goal: int, costs: np.ndarray) -> list[int]:
-        lay = self.layout
-        n = lay.n_vertices
-        dist = [float("inf")] * n
-        prev = [-1] * n
-        dist[source] = 0.0
-        heap = [(0.0, source)]
-        done = [False] * n
-        while heap:
-            d, v = heapq.heappop(heap)
-            if done[v]:
-                continue
-            done[v] = True
-            if v == goal:
-                break
-            for u, c in zip(lay.slot_neighbor[v], costs[v].tolist(), strict=True):
-                if u >= 0 and not done[u] and d + c < dist[u]:
-                    dist[u] = d + c
-                    prev[u] = v
-                    heapq.heappush(heap, (d + c, u))
+        _, pred = shortest_path_tree(self.layout, source, costs=costs.tolist(), goal=goal)
         path = [goal]
         while path[-1] != source:
-            path.append(prev[path[-1]])
+            path.append(int(pred[path[-1]]))
         path.reverse()
         return path[1:]
 

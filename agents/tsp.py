@@ -22,12 +22,13 @@ Results of the expensive calls are cached per layout object (weakly).
 
 from __future__ import annotations
 
-import heapq
 import weakref
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from topo_gym.paths import shortest_path_tree
 
 HELD_KARP_MAX = 13
 _EPS = 1e-9
@@ -58,32 +59,8 @@ def cheapest_edges(layout) -> list[dict[int, int]]:
 def dijkstra_tree(
     layout, source: int, allowed: set[int] | frozenset[int] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(dist, pred) from ``source``; ``pred[v]`` = previous vertex (-1 at the source/unreached).
-
-    With ``allowed`` only vertices of that set are entered. Ties keep the first
-    path found (heap order (cost, vertex id)), so results are deterministic.
-    """
-    n = layout.n_vertices
-    dist = np.full(n, np.inf)
-    pred = np.full(n, -1, dtype=np.int64)
-    dist[source] = 0.0
-    heap = [(0, source)]
-    nbrs, weights = layout.slot_neighbor, layout.slot_weight
-    done = [False] * n
-    while heap:
-        d, v = heapq.heappop(heap)
-        if done[v]:
-            continue
-        done[v] = True
-        for u, w in zip(nbrs[v], weights[v], strict=True):
-            if u < 0 or done[u] or (allowed is not None and u not in allowed):
-                continue
-            nd = d + w
-            if nd < dist[u]:
-                dist[u] = nd
-                pred[u] = v
-                heapq.heappush(heap, (nd, u))
-    return dist, pred
+    """(dist, pred) from ``source`` (see :func:`topo_gym.paths.shortest_path_tree`)."""
+    return shortest_path_tree(layout, source, allowed=allowed)
 
 
 def all_pairs(layout, allowed: Iterable[int] | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -6,16 +6,15 @@ import difflib
 import os
 import time
 from dataclasses import asdict, dataclass, field, fields
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from . import skeleton as sk_stage
 from . import topology
 from .graph import TopoGraph
 from .load import FREE, UNKNOWN, GridMap, load_map
 from .skeleton import ExtractionError
+from .yamlio import read_mapping
 
 
 @dataclass
@@ -87,17 +86,7 @@ def make_params(config=None, **overrides) -> Params:
     if config is not None:
         if isinstance(config, (str, os.PathLike)):
             where = str(config)
-            path = Path(config)
-            if not path.is_file():
-                raise ValueError(f"{path}: no such config file")
-            try:
-                doc = yaml.safe_load(path.read_text())
-            except yaml.YAMLError as exc:
-                raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-            if doc is None:
-                doc = {}
-            if not isinstance(doc, dict):
-                raise ValueError(f"{path}: expected a mapping of parameter: value")
+            doc = read_mapping(config)
             values.update(doc)
         elif isinstance(config, dict):
             values.update(config)

@@ -1,0 +1,26 @@
+# MaskablePPO, two agents on the bundled office map
+#   topo-train configs/train/office_2agents.yaml -o runs/office_2agents
+description: shared MaskablePPO policy for 2 agents on office, local observations
+defaults:
+  seed: 0
+  total_timesteps: 200000
+  n_envs: 2
+  vec_env: dummy
+  checkpoint_every: 20000
+  device: cpu
+env:
+  map: office
+  n_agents: 2
+  horizon: 1800
+  observation: local
+  reward: idleness
+ppo:
+  policy: MultiInputPolicy
+  learning_rate: 0.0003
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  ent_coef: 0.01
+  policy_kwargs:
+    net_arch: [64, 64]

@@ -1,0 +1,32 @@
+"""Reading YAML files that must hold a mapping, with one-line errors naming the file."""
+
+from __future__ import annotations
+
+import difflib
+import os
+from pathlib import Path
+
+import yaml
+
+
+def read_mapping(path: str | os.PathLike, what: str = "config file") -> dict:
+    """The mapping in a YAML file ({} for an empty file); ValueError naming the file otherwise."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such {what}")
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if doc is None:
+        return {}
+    if not isinstance(doc, dict):
+        raise ValueError(f"{path}: expected a mapping of key: value")
+    return doc
+
+
+def unknown_key(where: str, key: str, known) -> ValueError:
+    """A ValueError for an unknown key, with a did-you-mean and the known keys."""
+    close = difflib.get_close_matches(str(key), list(known), n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    return ValueError(f"{where}: unknown key '{key}'{hint} (known: {', '.join(known)})")
