@@ -176,29 +176,46 @@ class TopoPatrolEnv(gym.Env):
         self.observation_space = spaces.Dict(fields)
         self.action_space = spaces.Discrete(N_SLOTS)
 
+    # layout of the flat per-step buffer the local observation is a set of views of
+    _FIELDS = (
+        ("position", 2),
+        ("degree", 1),
+        ("edge", N_SLOTS),
+        ("travel_time", N_SLOTS),
+        ("neighbor_degree", N_SLOTS),
+        ("neighbor_idleness", N_SLOTS),
+        ("agents_at", N_SLOTS),
+        ("agents_heading", N_SLOTS),
+    )
+    _N_STATIC = 2 + 1 + 3 * N_SLOTS
+
     def _build_static(self) -> None:
         lay = self.layout
         nb = lay.neighbor_array
         safe = np.where(nb >= 0, nb, 0)
         self._safe_nb = [list(map(int, row)) for row in safe]
         self._present_mask = [list(map(bool, row)) for row in lay.mask]
-        self._static = []
-        for v in range(lay.n_vertices):
-            mask = lay.mask[v]
-            self._static.append(
-                {
-                    "position": lay.positions_norm[v].astype(np.float32),
-                    "degree": np.array([lay.degrees[v] / 8.0], dtype=np.float32),
-                    "edge": mask.astype(np.float32),
-                    "travel_time": (lay.weight_array[v] * self._tick_to_obs).astype(np.float32),
-                    "neighbor_degree": np.where(mask, lay.degrees[safe[v]] / 8.0, 0.0).astype(
-                        np.float32
-                    ),
-                }
-            )
-        for entry in self._static:
-            for arr in entry.values():
-                arr.flags.writeable = False
+        size = sum(n for _, n in self._FIELDS)
+        static = np.zeros((lay.n_vertices, size), dtype=np.float32)
+        static[:, 0:2] = lay.positions_norm
+        static[:, 2] = lay.degrees / 8.0
+        o = 3
+        static[:, o : o + N_SLOTS] = lay.mask
+        static[:, o + N_SLOTS : o + 2 * N_SLOTS] = lay.weight_array * self._tick_to_obs
+        static[:, o + 2 * N_SLOTS : o + 3 * N_SLOTS] = np.where(
+            lay.mask, lay.degrees[safe] / 8.0, 0.0
+        )
+        self._static_rows = static
+        self._slices = []
+        start = 0
+        for name, n in self._FIELDS:
+            self._slices.append((name, slice(start, start + n)))
+            start += n
+        # slot index lists of the dynamic part, per vertex: (slot, neighbour) of real edges
+        self._dynamic = [
+            [(k, u) for k, (u, p) in enumerate(zip(nbs, pres, strict=True)) if p]
+            for nbs, pres in zip(self._safe_nb, self._present_mask, strict=True)
+        ]
 
     # ---- Gymnasium API -------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -246,10 +263,11 @@ class TopoPatrolEnv(gym.Env):
             reward = -gained * self._reward_norm
         else:
             reward = visit_reward * self._tick_to_obs
-        info = self._info()
+        focus = self._focus_agent()
+        info = self._info(focus)
         if truncated:
             info["metrics"] = self.metrics()
-        return self._observation(), float(reward), False, truncated, info
+        return self._observation(focus), float(reward), False, truncated, info
 
     def action_masks(self) -> np.ndarray:
         """Legal directions for the agent deciding now (sb3-contrib's convention)."""
@@ -274,30 +292,29 @@ class TopoPatrolEnv(gym.Env):
         return metrics_from_sim(self.sim, self.sim.tick, self.seconds_per_tick)
 
     # ---- observation and info ------------------------------------------------------
-    def _observation(self) -> dict[str, np.ndarray]:
+    def _observation(self, agent: int | None = None) -> dict[str, np.ndarray]:
         sim = self.sim
-        agent = self._focus_agent()
+        if agent is None:
+            agent = self._focus_agent()
         v = sim.position[agent]
-        static = self._static[v]
-        nbs = self._safe_nb[v]
-        present = self._present_mask[v]
+        buf = self._static_rows[v].copy()  # one fresh buffer per call; the obs are its views
         t = sim.tick
-        lv = sim.last_visit
+        lv, present, heading = sim.last_visit, sim.present, sim.heading
         k = self._tick_to_obs
-        idle = [(t - lv[u]) * k if p else 0.0 for u, p in zip(nbs, present, strict=True)]
-        at = [sim.present[u] if p else 0 for u, p in zip(nbs, present, strict=True)]
-        heading = [sim.heading[u] if p else 0 for u, p in zip(nbs, present, strict=True)]
-        obs = {key: arr.copy() for key, arr in static.items()}  # fresh arrays per call
-        obs["neighbor_idleness"] = np.array(idle, dtype=np.float32)
-        obs["agents_at"] = np.array(at, dtype=np.float32)
-        obs["agents_heading"] = np.array(heading, dtype=np.float32)
+        base = self._N_STATIC
+        for slot, u in self._dynamic[v]:
+            buf[base + slot] = (t - lv[u]) * k
+            buf[base + N_SLOTS + slot] = present[u]
+            buf[base + 2 * N_SLOTS + slot] = heading[u]
+        obs = {name: buf[sl] for name, sl in self._slices}
         if self.observation_mode == "global":
             obs["idleness"] = (sim.idleness_all() * k).astype(np.float32)
         return obs
 
-    def _info(self) -> dict[str, Any]:
+    def _info(self, agent: int | None = None) -> dict[str, Any]:
         sim = self.sim
-        agent = self._focus_agent()
+        if agent is None:
+            agent = self._focus_agent()
         v = sim.position[agent]
         n = self.layout.n_vertices
         spt = self.seconds_per_tick
