@@ -260,6 +260,16 @@ def evaluate(
     if out is not None:
         from .report import write_reports
 
+        if config is None:
+            config = {
+                "maps": maps,
+                "agents": teams,
+                "policies": policies,
+                "seeds": seed_list,
+                "horizon": horizon,
+                "warmup": warmup,
+                "speed": speed,
+            }
         write_reports(
             out,
             rows,

@@ -23,8 +23,22 @@ COORDINATED = ("SEBS", "CBLS", "DTAG", "MSP", "TSP")
 REACTIVE = ("RAND", "CR", "HCR", "HPCC")
 
 
-def sanity(rows: list[dict]) -> list[str]:
+def sanity(rows: list[dict], bounds: list[dict] | None = None) -> list[str]:
     out = []
+    if bounds:
+        lb = {(b["map"], int(b["n_agents"])): float(b["wi_lower_bound"]) for b in bounds}
+        # a bound applies when horizon - warmup is at least twice it
+        applies = [
+            r
+            for r in rows
+            if (r["map"], int(r["n_agents"])) in lb
+            and float(r["horizon"]) - float(r["warmup"]) >= 2 * lb[(r["map"], int(r["n_agents"]))]
+        ]
+        below = [r for r in applies if float(r["wi"]) < lb[(r["map"], int(r["n_agents"]))] - 1e-9]
+        out.append(
+            f"The WI lower bound exceeds the WI of {len(below)} of the {len(applies)} runs where "
+            "it applies (horizon - warmup at least twice the bound)."
+        )
     maps = sorted({r["map"] for r in rows})
     teams = sorted({int(r["n_agents"]) for r in rows})
     policies = sorted({r["policy"] for r in rows})
@@ -92,12 +106,12 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"Made by `{args.command}` (suite `configs/eval/patrolling_sim.yaml`): "
         f"{len(rows)} runs, horizon {cfg.get('horizon')} s, warm-up {cfg.get('warmup', 0)} s, "
-        f"{cfg.get('seeds')} seeds, speed {cfg.get('speed', 1.0)} m/s; commit "
+        f"{len(cfg['seeds']) if isinstance(cfg.get('seeds'), list) else cfg.get('seeds')} seeds, speed {cfg.get('speed', 1.0)} m/s; commit "
         f"`{(prov.get('commit') or 'unknown')[:12]}`, Python {prov.get('python')}.",
         "",
         "## Sanity checks (reported, not tuned)",
         "",
-        *[f"- {line}" for line in sanity(rows)],
+        *[f"- {line}" for line in sanity(rows, record.get("bounds"))],
         "",
     ]
     body = (args.folder / "results.md").read_text().split("\n", 1)[1]
