@@ -9,9 +9,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import yaml
 
 from .graph import MapInfo
+from .yamlio import read_mapping
 
 FREE, UNKNOWN, OCCUPIED = 0, 1, 2
 
@@ -226,13 +226,11 @@ def read_map_yaml(path: str | os.PathLike, image: str | None = None) -> tuple[Pa
     whose YAML names a file that does not exist (patrolling_sim's ctcv).
     """
     path = Path(path)
-    if not path.is_file():
-        raise MapLoadError(f"{path}: no such map file")
     try:
-        doc = yaml.safe_load(path.read_text())
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise MapLoadError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    if not isinstance(doc, dict):
+        doc = read_mapping(path, "map file")
+    except ValueError as exc:
+        raise MapLoadError(str(exc)) from None
+    if not doc:
         raise MapLoadError(
             f"{path}: expected a map_server YAML mapping with 'image' and 'resolution'"
         )

@@ -7,13 +7,12 @@ from their header, before anything is decoded or allocated.
 
 from __future__ import annotations
 
-import struct
-import zlib
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
+from conftest import png_header_only
 
 import extraction
 from extraction import ExtractionError, MapLoadError, extract, load, load_map, make_params
@@ -28,18 +27,6 @@ def write_pgm(path: Path, image: np.ndarray) -> Path:
 def write_yaml(path: Path, text: str) -> Path:
     path.write_text(text)
     return path
-
-
-def png_header_only(width: int, height: int) -> bytes:
-    """A PNG whose IHDR claims width x height (8-bit grey) with a token IDAT."""
-
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        crc = zlib.crc32(kind + data) & 0xFFFFFFFF
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
-
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    idat = zlib.compress(b"\x00" * (width + 1))  # one row of zeros
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", idat) + chunk(b"IEND", b"")
 
 
 @pytest.fixture
