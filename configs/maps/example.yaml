@@ -1,4 +1,8 @@
 # Extraction parameters for patrolling_sim's example map
 # (topo-extract ../shared/anchors/patrolling_sim/maps/example/example.yaml --config configs/maps/example.yaml)
+# Chosen by benchmarks/fidelity_sweep.py (best match with the shipped graph).
 description: patrolling_sim example
-
+thinning: zhang-suen
+min_distance: 2
+spur_clearance_factor: 1.0
+junction_merge_factor: 0.7
