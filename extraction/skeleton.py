@@ -205,7 +205,10 @@ def thin_zhang_suen(
         touches[:, 1:] |= burned[:, :-1]
         touches[:, :-1] |= burned[:, 1:]
         img &= touches
-    return img.astype(np.uint8)
+    # Zhang-Suen can leave pixels that are simple and not end points (3-neighbour
+    # corners): one ordered pass makes the skeleton minimal, as ``thin`` does
+    minimal, _ = kernels.thin_ordered(img, crop, None)
+    return minimal
 
 
 def remove_clusters(skeleton: np.ndarray, region: Region, dist: np.ndarray) -> np.ndarray:
