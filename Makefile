@@ -59,6 +59,7 @@ graphs: $(VENV)/.core
 baselines: $(VENV)/.dev graphs
 	$(BIN)/topo-eval --config configs/eval/patrolling_sim.yaml -o out/eval/patrolling_sim --resume
 	$(BIN)/topo-eval --config configs/eval/extracted.yaml -o out/eval/extracted --resume
+	$(BIN)/python -m agents.publish out/eval/patrolling_sim --compare out/eval/extracted -o docs/baselines.md
 
 # Regenerate the bundled maps and their graphs
 maps: $(VENV)/.core

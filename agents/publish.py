@@ -86,11 +86,45 @@ def sanity(rows: list[dict], bounds: list[dict] | None = None) -> list[str]:
     return out
 
 
+def compare_section(rows: list[dict], other: list[dict]) -> list[str]:
+    """Per map and team size: the best policy's mean AGI on each suite's graph."""
+    out = [
+        "## The same maps on TopoPatrol's own extracted graphs",
+        "",
+        "Best mean AGI (s) over the strategies, and which strategy, on patrolling_sim's shipped "
+        "graph and on the graph `make graphs` extracts (`configs/eval/extracted.yaml`).",
+        "",
+    ]
+    teams = sorted({int(r["n_agents"]) for r in rows})
+    out += [
+        "| map | "
+        + " | ".join(f"{k} agent{'s' if k > 1 else ''}: shipped / ours" for k in teams)
+        + " |",
+        "|---" * (len(teams) + 1) + "|",
+    ]
+
+    def best(rs, stem, k):
+        means: dict[str, list[float]] = {}
+        for r in rs:
+            if Path(r["map"]).stem == stem and int(r["n_agents"]) == k:
+                means.setdefault(r["policy"], []).append(float(r["agi"]))
+        if not means:
+            return "–"
+        p = min(means, key=lambda q: np.mean(means[q]))
+        return f"{np.mean(means[p]):.1f} ({p})"
+
+    for stem in sorted({Path(r["map"]).stem for r in rows}):
+        cells = [f"{best(rows, stem, k)} / {best(other, stem, k)}" for k in teams]
+        out.append(f"| {stem} | " + " | ".join(cells) + " |")
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("folder", type=Path, help="an evaluation output folder (results.json)")
     ap.add_argument("-o", "--output", type=Path, default=Path("docs/baselines.md"))
     ap.add_argument("--command", default="make baselines", help="how the folder was made")
+    ap.add_argument("--compare", type=Path, help="a second folder (e.g. the extracted-graph suite)")
     args = ap.parse_args(argv)
     record = json.loads((args.folder / "results.json").read_text())
     rows = record["rows"]
@@ -116,6 +150,9 @@ def main(argv: list[str] | None = None) -> None:
     ]
     body = (args.folder / "results.md").read_text().split("\n", 1)[1]
     lines.append(body.replace("\n## ", "\n### ").lstrip("\n"))
+    if args.compare is not None:
+        other = json.loads((args.compare / "results.json").read_text())["rows"]
+        lines += ["", *compare_section(rows, other)]
     lines += ["", "## Plots", ""]
     for png in pictures:
         lines.append(f"![{png.stem}]({figures.name}/{png.name})")

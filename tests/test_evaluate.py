@@ -58,13 +58,16 @@ def test_grid_rows_and_reports(tmp_path):
     # docs/baselines.md is made from such a folder
     from agents.publish import main as publish
 
-    publish([str(tmp_path), "-o", str(tmp_path / "doc" / "baselines.md")])
+    publish(
+        [str(tmp_path), "--compare", str(tmp_path), "-o", str(tmp_path / "doc" / "baselines.md")]
+    )
     doc = (tmp_path / "doc" / "baselines.md").read_text()
     assert (
         "RAND has the highest mean AGI in" in doc
         and "lower bound exceeds the WI of 0 of the" in doc
     )
     assert (tmp_path / "doc" / "baselines" / "office-bars.png").is_file()
+    assert "| office | " in doc and "shipped / ours" in doc
     # same seed -> same start positions for every policy and the same result on a rerun
     again = evaluate(["office"], [2], ["RAND"], seeds=[1], horizon=120, workers=1, progress=False)
     first = [
