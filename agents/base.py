@@ -48,17 +48,6 @@ class Policy:
         raise NotImplementedError
 
     # ---- helpers shared by the strategies ------------------------------------------
-    def idleness_seconds(self, agent: int, vertices, shared: bool | None = None) -> np.ndarray:
-        """Idleness (s) of ``vertices`` as ``agent`` knows it (shared or own table)."""
-        sim = self.sim
-        table = (
-            sim.last_visit
-            if (self.communicates if shared is None else shared)
-            else (sim.own_last_visit[agent])
-        )
-        t = sim.tick
-        return np.array([(t - table[v]) for v in vertices], dtype=float) * self.env.seconds_per_tick
-
     def slot_to(self, v: int, u: int) -> int:
         """The slot of the edge v -> u (the cheapest if several)."""
         lay = self.layout
@@ -69,20 +58,6 @@ class Policy:
         if best < 0:
             raise ValueError(f"{self.name}: no edge from vertex {v} to {u}")
         return best
-
-    def neighbour_slots(self, v: int) -> list[int]:
-        return [k for k, n in enumerate(self.layout.slot_neighbor[v]) if n >= 0]
-
-    def pick(self, candidates: list[int], scores: np.ndarray, best: str = "max") -> int:
-        """The candidate with the best score; ties broken uniformly with the seeded rng."""
-        scores = np.asarray(scores, dtype=float)
-        target = scores.max() if best == "max" else scores.min()
-        tied = [
-            c
-            for c, s in zip(candidates, scores, strict=True)
-            if np.isclose(s, target, rtol=0, atol=1e-12)
-        ]
-        return tied[0] if len(tied) == 1 else tied[int(self.rng.integers(len(tied)))]
 
 
 def run_episode(env, policy: Policy, seed: int) -> dict:
@@ -114,7 +89,7 @@ def distinct_neighbours(layout) -> list[list[tuple[int, int, int]]]:
 
 
 def pick_best(rng: np.random.Generator, candidates, scores, atol: float = 1e-12):
-    """Vectorised :meth:`Policy.pick` (highest score; ties uniform with ``rng``, same draws)."""
+    """The candidate with the highest score; ties (within ``atol``) uniform with ``rng``."""
     scores = np.asarray(scores, dtype=float)
     tied = np.flatnonzero(np.abs(scores - scores.max()) <= atol)
     if len(tied) == 1:

@@ -12,7 +12,6 @@ and at the end ``results.json`` (rows, curves, provenance), ``results.md``
 from __future__ import annotations
 
 import csv
-import io
 import math
 import os
 import sys
@@ -24,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 
-from extraction.atomic import atomic_write_text
 from topo_gym.metrics import METRIC_NAMES
 
 CSV_COLUMNS = (
@@ -381,12 +379,4 @@ def t975(dof: int) -> float:
     return _T975[dof - 1] if 1 <= dof <= len(_T975) else 1.960
 
 
-def rows_to_csv(rows: list[dict]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, extrasaction="ignore")
-    w.writeheader()
-    w.writerows(rows)
-    return buf.getvalue()
-
-
-__all__ = ["CSV_COLUMNS", "Job", "evaluate", "mean_ci", "run_job", "atomic_write_text"]
+__all__ = ["CSV_COLUMNS", "Job", "evaluate", "mean_ci", "run_job"]

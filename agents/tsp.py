@@ -30,6 +30,8 @@ import numpy as np
 
 from topo_gym.paths import shortest_path_tree
 
+from .base import distinct_neighbours
+
 HELD_KARP_MAX = 13
 _EPS = 1e-9
 
@@ -46,14 +48,7 @@ def _cache(layout) -> dict:
 # ---- shortest paths -----------------------------------------------------------------
 def cheapest_edges(layout) -> list[dict[int, int]]:
     """Per vertex: neighbour -> cheapest cost (px) of an edge leaving towards it."""
-    out: list[dict[int, int]] = []
-    for nbrs, weights in zip(layout.slot_neighbor, layout.slot_weight, strict=True):
-        d: dict[int, int] = {}
-        for u, w in zip(nbrs, weights, strict=True):
-            if u >= 0 and (u not in d or w < d[u]):
-                d[u] = int(w)
-        out.append(d)
-    return out
+    return [{u: w for u, _, w in row} for row in distinct_neighbours(layout)]
 
 
 def dijkstra_tree(

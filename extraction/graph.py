@@ -239,9 +239,8 @@ def build_graph(
     octant (ties clockwise). Vertices must have at most 8 edges.
     """
     vertices = [Vertex(i, float(c), float(r)) for i, (c, r) in enumerate(positions)]
-    taken: list[set[int]] = [set() for _ in positions]
-    # Assign directions in order of bearing certainty: farthest look-ahead first
-    # is overkill; edges are processed in the given order, stable and seeded-free.
+    # (bearing, edge index, end) per vertex, in edge order: directions are handed
+    # out first come, first served, so the result depends only on the input order
     pending: list[list[tuple[float, int, int]]] = [[] for _ in positions]
     edges: list[Edge] = []
     for k, (u, v, path) in enumerate(edge_list):
@@ -260,9 +259,10 @@ def build_graph(
     for vid, items in enumerate(pending):
         if len(items) > 8:
             raise ValueError(f"vertex {vid} has {len(items)} edges; at most 8 fit the compass")
-        for angle, k, end in sorted(items, key=lambda t: (t[1], t[2])):
-            octant = _free_octant(angle, taken[vid])
-            taken[vid].add(octant)
+        taken: set[int] = set()
+        for angle, k, end in items:
+            octant = _free_octant(angle, taken)
+            taken.add(octant)
             e = edges[k]
             other = e.v if end == 0 else e.u
             vertices[vid].neighbors.append(Neighbor(other, DIRECTIONS[octant], e.weight_px))

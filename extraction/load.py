@@ -190,11 +190,6 @@ def _read_image(path: Path) -> np.ndarray:
     if img.ndim == 3:
         channels = img[:, :, :3] if img.shape[2] >= 3 else img[:, :, :1]
         img = channels.mean(axis=2).round().astype(np.uint8)
-    if img.shape[0] * img.shape[1] > MAX_PIXELS:
-        raise MapLoadError(
-            f"{path}: {img.shape[1]}x{img.shape[0]} px exceeds the limit of {MAX_PIXELS} px; "
-            "crop or downsample the map"
-        )
     return img
 
 

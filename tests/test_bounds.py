@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import REPORT
+from conftest import ANCHORS_DIR, REPORT
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -25,7 +25,7 @@ from agents.tsp import HELD_KARP_MAX, all_pairs, optimal_tour_length, tour_cost,
 from extraction.graph import MapInfo, build_graph
 from topo_gym.env import TopoPatrolEnv
 
-ANCHORS = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim"
+ANCHORS = ANCHORS_DIR
 GRID = ANCHORS / "maps" / "grid" / "grid.graph"
 EXAMPLE = ANCHORS / "maps" / "example" / "example.graph"
 ONE_R5 = ANCHORS / "maps" / "1r5" / "1r5.graph"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ANCHOR_MAP_NAMES
+from conftest import ANCHOR_MAP_NAMES, ANCHORS_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -36,7 +36,7 @@ from extraction.graph_io import (
     write_json,
 )
 
-_MAPS_DIR = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim" / "maps"
+_MAPS_DIR = ANCHORS_DIR / "maps"
 # Parametrisation needs the names at collection time; the tests also take the
 # ``anchors_dir`` fixture, which skips them when the anchors are missing.
 MAP_NAMES = sorted(p.parent.name for p in _MAPS_DIR.glob("*/*.graph") if p.stem == p.parent.name)

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import warnings
 from collections import deque
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ANCHORS_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -39,7 +39,7 @@ from extraction.graph import MapInfo, build_graph
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.layout import Layout
 
-ANCHORS = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim"
+ANCHORS = ANCHORS_DIR
 GRID = ANCHORS / "maps" / "grid" / "grid.graph"
 EXAMPLE = ANCHORS / "maps" / "example" / "example.graph"
 CUMBERLAND = ANCHORS / "maps" / "cumberland" / "cumberland.graph"

@@ -141,10 +141,8 @@ class TopoPatrolEnv(gym.Env):
         self.initial_poses = Path(initial_poses) if initial_poses is not None else None
         # clock: one tick = one pixel step
         self.seconds_per_tick = self.layout.resolution / self.speed
-        ticks = self.horizon / self.seconds_per_tick
-        self.horizon_ticks = round(ticks) if abs(ticks - round(ticks)) < 1e-9 else ticks
-        ticks = self.warmup / self.seconds_per_tick
-        self.warmup_ticks = round(ticks) if abs(ticks - round(ticks)) < 1e-9 else ticks
+        self.horizon_ticks = self._to_ticks(self.horizon)
+        self.warmup_ticks = self._to_ticks(self.warmup)
         self.idleness_scale = self.layout.total_weight * self.seconds_per_tick  # seconds
         self._tick_to_obs = self.seconds_per_tick / self.idleness_scale  # = 1 / total weight
         self._reward_norm = 1.0 / (2.0 * n * self.horizon_ticks * self.layout.total_weight)
@@ -155,6 +153,11 @@ class TopoPatrolEnv(gym.Env):
         if not (isinstance(start, str) and start in ("spread", "random")):
             # explicit ids and poses need no randomness: check them now, not at reset
             start_vertices(self.layout, self.n_agents, start, None, self.initial_poses)
+
+    def _to_ticks(self, seconds: float):
+        """Seconds as ticks: an exact int when it is one (up to float noise), else a float."""
+        ticks = seconds / self.seconds_per_tick
+        return round(ticks) if abs(ticks - round(ticks)) < 1e-9 else ticks
 
     # ---- spaces -----------------------------------------------------------------
     def _build_spaces(self) -> None:
@@ -193,7 +196,6 @@ class TopoPatrolEnv(gym.Env):
         lay = self.layout
         nb = lay.neighbor_array
         safe = np.where(nb >= 0, nb, 0)
-        self._safe_nb = [list(map(int, row)) for row in safe]
         self._present_mask = [list(map(bool, row)) for row in lay.mask]
         size = sum(n for _, n in self._FIELDS)
         static = np.zeros((lay.n_vertices, size), dtype=np.float32)
@@ -214,7 +216,7 @@ class TopoPatrolEnv(gym.Env):
         # slot index lists of the dynamic part, per vertex: (slot, neighbour) of real edges
         self._dynamic = [
             [(k, u) for k, (u, p) in enumerate(zip(nbs, pres, strict=True)) if p]
-            for nbs, pres in zip(self._safe_nb, self._present_mask, strict=True)
+            for nbs, pres in zip(safe.tolist(), self._present_mask, strict=True)
         ]
 
     # ---- Gymnasium API -------------------------------------------------------------

@@ -113,9 +113,6 @@ class Layout:
         cost = np.where(mask[:, None, :], gap[None, :, :], 10**6)
         return cost.argmin(axis=2)
 
-    def travel_ticks(self, v: int, slot: int) -> int:
-        return self.slot_weight[v][slot]
-
 
 def _angle_gap(a: float, b: float) -> float:
     return abs((a - b + 180.0) % 360.0 - 180.0)
