@@ -13,6 +13,7 @@ from . import skeleton as sk_stage
 from . import topology
 from .graph import TopoGraph
 from .load import FREE, UNKNOWN, GridMap, load_map
+from .relocate import relocate_junctions
 from .skeleton import ExtractionError
 from .yamlio import read_mapping
 
@@ -56,6 +57,8 @@ class Params:
     spur_clearance_factor: float = 1.5
     # Junctions joined by an edge shorter than factor x clearance become one vertex
     junction_merge_factor: float = 0.0
+    # Junctions move to where their branches' centre lines meet (see relocate.py)
+    relocate_junctions: bool = True
     # Optional subdivision of long edges with degree-2 vertices
     max_edge_length_m: float | None = None
     # Bearing of an edge is measured this many pixels along its route
@@ -242,14 +245,16 @@ def extract(source, config=None, **params) -> Extraction:
         skel, dist, p.spur_min_m / res, p.spur_clearance_factor, is_exit=is_exit
     )
     skel = topology.merge_close_junctions(skel, dist, p.junction_merge_factor)
+    skeleton = sk_stage.uncrop(thin, region, free.shape)
+    if len(removed):
+        skeleton[removed[:, 1], removed[:, 0]] = False
+    if p.relocate_junctions:
+        skel = relocate_junctions(skel, skeleton, free, dist)
     skel = topology.split_loops(skel)
     if p.max_edge_length_m is not None:
         skel = topology.subdivide(skel, p.max_edge_length_m / res)
     skel = topology.split_crowded(skel)
     graph = topology.to_graph(skel, grid.info, p.direction_lookahead)
-    skeleton = sk_stage.uncrop(thin, region, free.shape)
-    if len(removed):
-        skeleton[removed[:, 1], removed[:, 0]] = False
     if p.robot_close and robot_px is not None:
         _check_robot_close(skeleton, dist, robot_px, grid.source)
     t6 = time.perf_counter()

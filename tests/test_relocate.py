@@ -1,0 +1,112 @@
+"""Junction relocation (extraction.relocate): hand-drawn cases with exact answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_invariants import check_invariants
+
+from extraction import extract
+from extraction.relocate import pixel_line, relocate_junctions
+from extraction.topology import Branch, Skeleton
+
+
+def t_junction_map() -> np.ndarray:
+    """A 9 px corridor (centre row 14) meeting a 25 px wide stem (centre col 52)."""
+    img = np.zeros((80, 120), np.uint8)
+    img[10:19, 5:115] = 255
+    img[19:75, 40:65] = 255
+    return img
+
+
+def junctions(graph) -> list[tuple[int, int, int]]:
+    return [(int(v.col), int(v.row), v.degree) for v in graph.vertices if v.degree >= 3]
+
+
+def test_t_junction_moves_onto_the_corridor_centre_line():
+    ex = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2)
+    assert junctions(ex.graph) == [(52, 14, 3)]
+    check_invariants(ex)
+    # the routes are straight: the stem's weight is its length from the centre line
+    weights = sorted(e.weight_px for e in ex.graph.edges)
+    ends = sorted((int(v.col), int(v.row)) for v in ex.graph.vertices if v.degree == 1)
+    assert ends == [(9, 14), (52, 62), (110, 14)]
+    assert weights == [52 - 9, 62 - 14, 110 - 52]
+
+
+def test_without_relocation_the_junction_bends_into_the_stem():
+    ex = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2, relocate_junctions=False)
+    ((col, row, degree),) = junctions(ex.graph)
+    assert (col, degree) == (52, 3) and row >= 14 + 4
+
+
+def test_symmetric_crossing_stays_where_it_is():
+    img = np.zeros((61, 61), np.uint8)
+    img[26:35, 3:58] = 255
+    img[3:58, 26:35] = 255
+    for relocate in (True, False):
+        g = extract(img, resolution=0.05, spur_min_m=0.2, relocate_junctions=relocate).graph
+        assert junctions(g) == [(30, 30, 4)]
+
+
+def hand_skeleton() -> tuple[Skeleton, np.ndarray]:
+    """Three branches whose far parts meet at (20, 10); the junction sits at (20, 16)."""
+    j = (20, 16)
+    left = np.vstack([pixel_line(j, (14, 10)), pixel_line((14, 10), (0, 10))[1:]])
+    right = np.vstack([pixel_line(j, (26, 10)), pixel_line((26, 10), (40, 10))[1:]])
+    down = pixel_line(j, (20, 39))
+    positions = [j, (0, 10), (40, 10), (20, 39)]
+    branches = [Branch(0, 1, left), Branch(0, 2, right), Branch(3, 0, down[::-1])]
+    pixels = [np.array([j]), np.array([(0, 10)]), np.array([(40, 10)]), np.array([(20, 39)])]
+    image = np.zeros((40, 41), dtype=bool)
+    for b in branches:
+        image[b.path[:, 1], b.path[:, 0]] = True
+    return Skeleton(positions, branches, pixels), image
+
+
+def test_relocate_on_a_hand_built_skeleton():
+    sk, image = hand_skeleton()
+    before = [b.path.copy() for b in sk.branches]
+    free = np.ones(image.shape, dtype=bool)
+    dist = np.full(image.shape, 8.0, dtype=np.float32)
+    out = relocate_junctions(sk, image, free, dist)
+    assert out.positions[0] == (20, 10)
+    assert out.positions[1:] == sk.positions[1:]
+    # every route still runs from its u's pixel to its v's pixel, 8-connected
+    for b in out.branches:
+        assert tuple(b.path[0]) == out.positions[b.u] and tuple(b.path[-1]) == out.positions[b.v]
+        assert (np.abs(np.diff(b.path, axis=0)).max(axis=1) == 1).all()
+    # the skeleton image is exactly the new routes
+    drawn = np.zeros_like(image)
+    for b in out.branches:
+        drawn[b.path[:, 1], b.path[:, 0]] = True
+    assert np.array_equal(image, drawn)
+    # the input skeleton's routes are not modified
+    assert all(np.array_equal(a, b.path) for a, b in zip(before, sk.branches, strict=True))
+
+
+@pytest.mark.parametrize("blocked", [(20, 10), (20, 13)])
+def test_relocation_refused_through_an_obstacle(blocked):
+    sk, image = hand_skeleton()
+    original = image.copy()
+    free = np.ones(image.shape, dtype=bool)
+    free[blocked[1], blocked[0]] = False
+    out = relocate_junctions(sk, image, free, np.full(image.shape, 8.0, dtype=np.float32))
+    assert out.positions == sk.positions
+    assert np.array_equal(image, original)
+
+
+def test_relocation_refused_beyond_max_shift():
+    sk, image = hand_skeleton()
+    dist = np.full(image.shape, 8.0, dtype=np.float32)
+    out = relocate_junctions(sk, image, np.ones(image.shape, bool), dist, max_shift=0.5)
+    assert out.positions == sk.positions
+
+
+@pytest.mark.parametrize("b", [(0, 0), (5, 0), (0, -4), (7, 3), (-6, 11), (2, -9)])
+def test_pixel_line(b):
+    line = pixel_line((0, 0), b)
+    assert tuple(line[0]) == (0, 0) and tuple(line[-1]) == b
+    assert len(line) == max(abs(b[0]), abs(b[1])) + 1
+    if len(line) > 1:
+        assert (np.abs(np.diff(line, axis=0)).max(axis=1) == 1).all()
