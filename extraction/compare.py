@@ -10,9 +10,10 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
+import cv2
 import numpy as np
 
-from .graph import TopoGraph
+from .graph import TopoGraph, pixel_line
 
 
 @dataclass
@@ -111,3 +112,51 @@ def spur_lengths_m(graph: TopoGraph) -> np.ndarray:
     deg = graph.degrees()
     spurs = [e.length_px for e in graph.edges if (deg[e.u] == 1) != (deg[e.v] == 1)]
     return np.asarray(spurs, dtype=float) * graph.map.resolution
+
+
+def empty_cycles(
+    graph: TopoGraph, blocked: np.ndarray, min_area_m2: float = 0.25
+) -> list[list[int]]:
+    """Cycles of ``graph`` that enclose no obstacle: its drawing's bounded faces with no
+    ``blocked`` pixel inside, each given as the ids of the vertices on its border.
+    Faces smaller than ``min_area_m2`` (slivers where lines meet) are ignored.
+
+    The graph is drawn with its edges' pixel routes, or straight lines where it has
+    none (a graph read from a file). Every cycle of a skeleton goes round an
+    obstacle (thinning keeps the free space's holes and makes no new ones), so a
+    graph with empty cycles cannot come from a skeleton of that map.
+    """
+    h, w = blocked.shape
+    routes = []
+    for e in graph.edges:
+        if e.path is not None:
+            routes.append(e.path)
+        else:
+            a, b = graph.vertices[e.u], graph.vertices[e.v]
+            routes.append(pixel_line((int(a.col), int(a.row)), (int(b.col), int(b.row))))
+    # a file's vertices may lie off the image (move_base_arena's): draw what is on it
+    routes = [r[(r[:, 0] >= 0) & (r[:, 0] < w) & (r[:, 1] >= 0) & (r[:, 1] < h)] for r in routes]
+    drawing = np.zeros((h, w), dtype=np.uint8)
+    for route in routes:
+        drawing[route[:, 1], route[:, 0]] = 1
+    # faces: 4-connected parts of the plane off the drawing (8-connected lines cut them)
+    n, faces = cv2.connectedComponents(np.pad(1 - drawing, 1, constant_values=1), connectivity=4)
+    outer = faces[0, 0]
+    faces = faces[1:-1, 1:-1]
+    area = np.bincount(faces[drawing == 0], minlength=n)
+    obstacles = np.bincount(faces[(drawing == 0) & blocked], minlength=n)
+    min_area_px = min_area_m2 / graph.map.resolution**2
+    empty = np.flatnonzero((area >= max(1.0, min_area_px)) & (obstacles == 0))
+    out = []
+    for f in empty[(empty != outer) & (empty != 0)]:
+        # the edges along the face: their pixels touch it (4-adjacent)
+        face = np.pad(faces == f, 1)
+        near = (
+            face[1:-1, 1:-1] | face[:-2, 1:-1] | face[2:, 1:-1] | face[1:-1, :-2] | face[1:-1, 2:]
+        )
+        ids = set()
+        for e, route in zip(graph.edges, routes, strict=True):
+            if near[route[:, 1], route[:, 0]].any():
+                ids.update((e.u, e.v))
+        out.append(sorted(ids))
+    return out

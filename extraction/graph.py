@@ -106,6 +106,17 @@ class MapInfo:
         return col, row
 
 
+def pixel_line(a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:
+    """8-connected pixels from ``a`` to ``b`` (both included), max(|dc|, |dr|) steps."""
+    n = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+    if n == 0:
+        return np.array([a], dtype=np.int64)
+    t = np.arange(n + 1) / n
+    cols = np.rint(a[0] + t * (b[0] - a[0])).astype(np.int64)
+    rows = np.rint(a[1] + t * (b[1] - a[1])).astype(np.int64)
+    return np.stack([cols, rows], axis=1)
+
+
 def path_length(path: np.ndarray) -> tuple[int, float]:
     """(pixel steps, metric length in px) of an 8-connected pixel path."""
     if len(path) < 2:

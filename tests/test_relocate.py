@@ -7,7 +7,8 @@ import pytest
 from test_invariants import check_invariants
 
 from extraction import extract
-from extraction.relocate import pixel_line, relocate_junctions
+from extraction.graph import pixel_line
+from extraction.relocate import relocate_junctions
 from extraction.topology import Branch, Skeleton
 
 
