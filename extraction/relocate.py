@@ -10,9 +10,18 @@ junction moves to the point nearest all those lines, and each branch's route
 is rejoined to it by a straight pixel line. A move is made only when it stays
 in free space, within ``max_shift`` clearances, and leaves the skeleton
 1 pixel thin (no 2x2 block) and touching nothing new.
+
+Where a corridor passes over a wide opening, the medial axis dips into the
+opening and one side of the corridor hangs from the junction down there (with
+the branches into the room), not from the junction on the corridor. A second
+pass lets a junction take over one branch of a neighbouring junction of degree
+4 or more when that branch's line meets its own lines: the branch then leaves
+the corridor's junction, and the two junctions stay joined by a straight link.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,9 +37,10 @@ def _arc_length(path: np.ndarray) -> np.ndarray:
 
 def _meeting_point(
     lines: list[tuple[np.ndarray, np.ndarray]], tolerance: float
-) -> np.ndarray | None:
-    """Least-squares point nearest every (point, unit direction) line; None if the lines
-    are nearly parallel or do not meet within ``tolerance`` px of one point."""
+) -> tuple[np.ndarray, float] | None:
+    """Least-squares point nearest every (point, unit direction) line and the largest
+    distance from it to a line; None if the lines are nearly parallel or do not meet
+    within ``tolerance`` px of one point."""
     a = np.zeros((2, 2))
     rhs = np.zeros(2)
     for p, d in lines:
@@ -40,17 +50,133 @@ def _meeting_point(
     if np.linalg.cond(a) > 1e3:
         return None
     q = np.linalg.solve(a, rhs)
-    for p, d in lines:
-        off = q - p
-        if abs(off[0] * d[1] - off[1] * d[0]) > tolerance:
-            return None
-    return q
+    worst = max(abs((q - p)[0] * d[1] - (q - p)[1] * d[0]) for p, d in lines)
+    return (q, float(worst)) if worst <= tolerance else None
 
 
 def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     centre = points.mean(axis=0)
     _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
     return centre, vt[0]
+
+
+@dataclass
+class _Fit:
+    route: np.ndarray  # from the junction outwards
+    line: tuple[np.ndarray, np.ndarray]  # (point, unit direction)
+    cut: int  # index of the route's first pixel in the fitted window
+
+
+def _fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> _Fit | None:
+    s = _arc_length(route)
+    window = (s >= near * clear) & (s <= far * clear)
+    if window.sum() < 3:
+        return None
+    return _Fit(route, _fit_line(route[window].astype(float)), int(np.argmax(window)))
+
+
+class _Relocator:
+    """The skeleton being edited: branches, positions and the route coverage image."""
+
+    def __init__(self, sk: Skeleton, skeleton: np.ndarray, free: np.ndarray, dist: np.ndarray):
+        self.positions = list(sk.positions)
+        self.branches = list(sk.branches)
+        self.pixels = list(sk.vertex_pixels)
+        self.skeleton, self.free, self.dist = skeleton, free, dist
+        # routes and vertex pixel clusters through every pixel (routes may start at a
+        # cluster's representative and leave from another of its pixels)
+        self.coverage = np.zeros(free.shape, dtype=np.int32)
+        for px in [b.path for b in self.branches] + self.pixels:
+            np.add.at(self.coverage, (px[:, 1], px[:, 0]), 1)
+
+    def clearance(self, vid: int) -> float:
+        c, r = self.positions[vid]
+        return max(float(self.dist[r, c]), 1.0)
+
+    def at(self, vid: int) -> list[int]:
+        return [i for i, b in enumerate(self.branches) if vid in (b.u, b.v)]
+
+    def route_from(self, i: int, vid: int) -> np.ndarray:
+        b = self.branches[i]
+        return b.path if b.u == vid else b.path[::-1]
+
+    def target(
+        self, vid: int, q: np.ndarray, max_shift: float, min_shift_px: float = 1.5
+    ) -> tuple[int, int] | None:
+        """``q`` as a pixel, if it is free, on the map and a move within reach."""
+        c0, r0 = self.positions[vid]
+        qc, qr = int(np.rint(q[0])), int(np.rint(q[1]))
+        h, w = self.free.shape
+        shift = np.hypot(qc - c0, qr - r0)
+        if shift < min_shift_px or shift > max_shift * self.clearance(vid):
+            return None
+        if not (0 <= qr < h and 0 <= qc < w) or not self.free[qr, qc]:
+            return None
+        return qc, qr
+
+    def move(
+        self,
+        vid: int,
+        q: tuple[int, int],
+        moved: list[tuple[int, _Fit, int]],
+        link: tuple[int, int] | None = None,
+    ) -> bool:
+        """Put ``vid`` at ``q``: each (branch, fit, far end) in ``moved`` leaves ``vid`` by
+        a straight line to its cut pixel; ``link`` = (branch, vertex) is redrawn as a
+        straight line from ``q`` to that vertex."""
+        heads = [f.route[: f.cut + 1] for _, f, _ in moved]
+        lines = [pixel_line(q, (int(h[-1, 0]), int(h[-1, 1]))) for h in heads]
+        if link is not None:
+            heads.append(self.route_from(link[0], vid))
+            lines.append(pixel_line(q, self.positions[link[1]]))
+        cluster = self.pixels[vid]  # the old pixel cluster goes with the heads
+        end_cluster = self.pixels[link[1]] if link is not None else None
+        # a junction that takes over a branch has lines 45 degrees apart round it
+        hub = 1 if link is None else 2
+        if not _rewire(
+            self.skeleton, self.coverage, self.free, [*heads, cluster], lines, end_cluster, hub
+        ):
+            return False
+        self.coverage[q[1], q[0]] += 1  # q is the vertex's cluster now
+        for (i, f, far_end), line in zip(moved, lines, strict=False):
+            route = np.vstack([line, f.route[f.cut + 1 :]])
+            # keep each branch's direction (u -> v) as it was
+            if self.branches[i].v == far_end and self.branches[i].u != far_end:
+                self.branches[i] = Branch(vid, far_end, route)
+            else:
+                self.branches[i] = Branch(far_end, vid, route[::-1])
+        if link is not None:
+            b = self.branches[link[0]]
+            self.branches[link[0]] = (
+                Branch(vid, link[1], lines[-1])
+                if b.u == vid
+                else Branch(link[1], vid, lines[-1][::-1])
+            )
+            self._drop_loose_cluster(link[1])
+        self.positions[vid] = q
+        self.pixels[vid] = np.array([q], dtype=np.int64)
+        return True
+
+    def _drop_loose_cluster(self, vid: int) -> None:
+        """Forget the pixels of ``vid``'s cluster that no route needs any more (every
+        route leaves its representative pixel for an 8-neighbour)."""
+        rep = np.asarray(self.positions[vid])
+        for i in self.at(vid):
+            route = self.route_from(i, vid)
+            if len(route) > 1 and np.abs(route[1] - rep).max() > 1:
+                return
+        loose = self.pixels[vid][(self.pixels[vid] != rep).any(axis=1)]
+        np.subtract.at(self.coverage, (loose[:, 1], loose[:, 0]), 1)
+        gone = loose[self.coverage[loose[:, 1], loose[:, 0]] == 0]
+        self.skeleton[gone[:, 1], gone[:, 0]] = False
+        self.pixels[vid] = rep[None, :].astype(np.int64)
+
+    def other_end(self, i: int, vid: int) -> int:
+        b = self.branches[i]
+        return b.v if b.u == vid else b.u
+
+    def result(self) -> Skeleton:
+        return Skeleton(self.positions, self.branches, self.pixels)
 
 
 def relocate_junctions(
@@ -69,53 +195,66 @@ def relocate_junctions(
     follow the new routes. Distances ``near``, ``far`` and ``max_shift`` are
     in multiples of the junction's clearance; the lines must pass within
     ``tolerance`` px of the meeting point.
+
+    Then a junction may take over a branch of a neighbour of degree >= 4 (see
+    the module docstring).
     """
-    positions = list(sk.positions)
-    branches = list(sk.branches)
-    pixels = list(sk.vertex_pixels)
-    h, w = free.shape
+    r = _Relocator(sk, skeleton, free, dist)
     deg = sk.degrees()
-    coverage = np.zeros(free.shape, dtype=np.int32)
-    for b in branches:
-        np.add.at(coverage, (b.path[:, 1], b.path[:, 0]), 1)
     for vid in np.flatnonzero(deg >= 3):
-        c0, r0 = positions[vid]
-        clear = max(float(dist[r0, c0]), 1.0)
-        mine = [i for i, b in enumerate(branches) if vid in (b.u, b.v)]
-        if any(branches[i].u == branches[i].v for i in mine):
+        mine = r.at(vid)
+        if any(r.branches[i].u == r.branches[i].v for i in mine):
             continue
-        routes, lines, cuts = [], [], []
-        for i in mine:
-            b = branches[i]
-            route = b.path if b.u == vid else b.path[::-1]
-            s = _arc_length(route)
-            window = (s >= near * clear) & (s <= far * clear)
-            if window.sum() < 3:
-                break
-            routes.append(route)
-            lines.append(_fit_line(route[window].astype(float)))
-            cuts.append(int(np.argmax(window)))
-        else:
-            q = _meeting_point(lines, tolerance)
-            if q is None:
+        clear = r.clearance(vid)
+        fits = [_fit_branch(r.route_from(i, vid), clear, near, far) for i in mine]
+        if any(f is None for f in fits):
+            continue
+        met = _meeting_point([f.line for f in fits], tolerance)
+        q = r.target(vid, met[0], max_shift) if met else None
+        if q is not None:
+            r.move(vid, q, [(i, f, r.other_end(i, vid)) for i, f in zip(mine, fits, strict=True)])
+    for vid in np.flatnonzero(deg >= 3):
+        _take_over(r, int(vid), near, far, max_shift, tolerance)
+    return r.result()
+
+
+def _take_over(
+    r: _Relocator, vid: int, near: float, far: float, max_shift: float, tolerance: float
+) -> None:
+    """Give ``vid`` the branch of a close neighbour (degree >= 4, joined by one short
+    link) whose line meets ``vid``'s other lines best, if any meets within tolerance."""
+    mine = r.at(vid)
+    ends = [r.other_end(i, vid) for i in mine]
+    if len(mine) < 2 or len(set(ends)) < len(ends) or vid in ends:
+        return
+    clear = r.clearance(vid)
+    best = None
+    for link, j in zip(mine, ends, strict=True):
+        theirs = r.at(j)
+        if len(theirs) < 4 or r.branches[link].length > far * clear:
+            continue
+        rest = [i for i in mine if i != link]
+        fits = [_fit_branch(r.route_from(i, vid), clear, near, far) for i in rest]
+        if any(f is None for f in fits):
+            continue
+        for x in theirs:
+            x_end = r.other_end(x, j)
+            if x == link or x_end in (j, vid) or x_end in ends:
                 continue
-            qc, qr = int(np.rint(q[0])), int(np.rint(q[1]))
-            shift = np.hypot(qc - c0, qr - r0)
-            if shift < 1.5 or shift > max_shift * clear:
+            fx = _fit_branch(r.route_from(x, j), r.clearance(j), near, far)
+            if fx is None:
                 continue
-            if not (0 <= qr < h and 0 <= qc < w) or not free[qr, qc]:
-                continue
-            heads = [route[: cut + 1] for route, cut in zip(routes, cuts, strict=True)]
-            lines = [pixel_line((qc, qr), (int(hd[-1, 0]), int(hd[-1, 1]))) for hd in heads]
-            if not _rewire(skeleton, coverage, free, heads, lines):
-                continue
-            for i, route, line, cut in zip(mine, routes, lines, cuts, strict=True):
-                b = branches[i]
-                new = np.vstack([line, route[cut + 1 :]])
-                branches[i] = Branch(b.u, b.v, new if b.u == vid else new[::-1])
-            positions[vid] = (qc, qr)
-            pixels[vid] = np.array([[qc, qr]], dtype=np.int64)
-    return Skeleton(positions, branches, pixels)
+            met = _meeting_point([f.line for f in fits] + [fx.line], tolerance)
+            if met and (best is None or met[1] < best[0]):
+                best = (met[1], met[0], link, j, rest, fits, x, fx, x_end)
+    if best is None:
+        return
+    _, q, link, j, rest, fits, x, fx, x_end = best
+    target = r.target(vid, q, max_shift, min_shift_px=0.0)
+    if target is None:
+        return
+    moved = [(i, f, r.other_end(i, vid)) for i, f in zip(rest, fits, strict=True)]
+    r.move(vid, target, [*moved, (x, fx, x_end)], link=(link, j))
 
 
 def _rewire(
@@ -124,10 +263,14 @@ def _rewire(
     free: np.ndarray,
     heads: list[np.ndarray],
     lines: list[np.ndarray],
+    end_cluster: np.ndarray | None = None,
+    hub: int = 1,
 ) -> bool:
     """Replace the routes' ``heads`` (junction -> cut pixel) by ``lines`` (new junction ->
-    cut pixel) if the lines are free, touch no other route (beyond their own two ends)
-    and keep the skeleton 1 pixel thin; else change nothing.
+    cut pixel) if the lines are free, touch no other route nor each other (beyond their
+    ends: ``hub`` pixels out from the new junction, the cut pixel, and with
+    ``end_cluster`` the last line's end vertex and its pixel cluster) and keep the skeleton 1 pixel
+    thin; else change nothing.
 
     ``coverage`` counts the routes through every pixel; in the edited window the
     skeleton becomes exactly the covered pixels (the old junction's leftovers go).
@@ -149,8 +292,13 @@ def _rewire(
         blocked = rest.copy()
         for j, other in enumerate(lines):
             if j != k:
-                blocked[other[2:, 1] - lo[1], other[2:, 0] - lo[0]] = True
-        inner = line[1:-1] - lo
+                blocked[other[1 + hub :, 1] - lo[1], other[1 + hub :, 0] - lo[0]] = True
+        inner = line[hub:-1]
+        if end_cluster is not None and k == len(lines) - 1:
+            # a line into an existing vertex meets that vertex's routes next to it
+            gap = np.abs(inner[:, None, :] - end_cluster[None, :, :]).max(axis=2).min(axis=1)
+            inner = inner[gap > 2]
+        inner = inner - lo
         if len(inner) and _touches(blocked, inner[:, 0], inner[:, 1]):
             ok = False
             break

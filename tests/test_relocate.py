@@ -111,3 +111,53 @@ def test_pixel_line(b):
     assert len(line) == max(abs(b[0]), abs(b[1])) + 1
     if len(line) > 1:
         assert (np.abs(np.diff(line, axis=0)).max(axis=1) == 1).all()
+
+
+def dip_skeleton() -> tuple[Skeleton, np.ndarray]:
+    """A corridor (row 20) passing over a wide opening: its left part hangs from the
+    junction J2 = (20, 28) below it, where a loop's two sides (cols 14 and 26) start;
+    J1 = (28, 20) on the corridor has the right part, a branch up and the link to J2."""
+    j1, j2 = (28, 20), (20, 28)
+    left = np.vstack([pixel_line(j2, (12, 20)), pixel_line((12, 20), (0, 20))[1:]])
+    low_left = np.vstack([pixel_line(j2, (14, 34)), pixel_line((14, 34), (14, 60))[1:]])
+    low_right = np.vstack([pixel_line(j2, (26, 34)), pixel_line((26, 34), (26, 60))[1:]])
+    positions = [j1, j2, (0, 20), (28, 0), (60, 20), (14, 60), (26, 60)]
+    branches = [
+        Branch(0, 3, pixel_line(j1, (28, 0))),
+        Branch(0, 4, pixel_line(j1, (60, 20))),
+        Branch(0, 1, pixel_line(j1, j2)),
+        Branch(1, 2, left),
+        Branch(1, 5, low_left),
+        Branch(1, 6, low_right),
+    ]
+    pixels = [np.array([p]) for p in positions]
+    image = np.zeros((61, 61), dtype=bool)
+    for b in branches:
+        image[b.path[:, 1], b.path[:, 0]] = True
+    return Skeleton(positions, branches, pixels), image
+
+
+def test_junction_on_the_corridor_takes_over_the_corridor_branch():
+    sk, image = dip_skeleton()
+    dist = np.full(image.shape, 12.0, dtype=np.float32)
+    out = relocate_junctions(sk, image, np.ones(image.shape, bool), dist)
+    assert out.positions == sk.positions  # nobody moves: J1 is where its lines meet
+    assert out.degrees().tolist() == [4, 3, 1, 1, 1, 1, 1]
+    (left,) = [b for b in out.branches if 2 in (b.u, b.v)]
+    assert {left.u, left.v} == {0, 2}
+    assert set(left.path[:, 1].tolist()) == {20}  # straight along the corridor
+    assert len(left.path) == 29
+    drawn = np.zeros_like(image)
+    for b in out.branches:
+        assert tuple(b.path[0]) == out.positions[b.u] and tuple(b.path[-1]) == out.positions[b.v]
+        assert (np.abs(np.diff(b.path, axis=0)).max(axis=1) == 1).all()
+        drawn[b.path[:, 1], b.path[:, 0]] = True
+    assert np.array_equal(image, drawn)
+
+
+def test_take_over_refused_when_the_new_route_would_cross_an_obstacle():
+    sk, image = dip_skeleton()
+    free = np.ones(image.shape, dtype=bool)
+    free[20, 18] = False  # on the straight corridor line the left branch would take
+    out = relocate_junctions(sk, image, free, np.full(image.shape, 12.0, dtype=np.float32))
+    assert out.degrees().tolist() == [3, 4, 1, 1, 1, 1, 1]
