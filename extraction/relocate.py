@@ -88,13 +88,18 @@ class _Relocator:
         self.coverage = np.zeros(free.shape, dtype=np.int32)
         for px in [b.path for b in self.branches] + self.pixels:
             np.add.at(self.coverage, (px[:, 1], px[:, 0]), 1)
+        self.incident: list[list[int]] = [[] for _ in self.positions]
+        for i, b in enumerate(self.branches):
+            self.incident[b.u].append(i)
+            if b.v != b.u:
+                self.incident[b.v].append(i)
 
     def clearance(self, vid: int) -> float:
         c, r = self.positions[vid]
         return max(float(self.dist[r, c]), 1.0)
 
     def at(self, vid: int) -> list[int]:
-        return [i for i, b in enumerate(self.branches) if vid in (b.u, b.v)]
+        return list(self.incident[vid])
 
     def route_from(self, i: int, vid: int) -> np.ndarray:
         b = self.branches[i]
@@ -139,6 +144,11 @@ class _Relocator:
             return False
         self.coverage[q[1], q[0]] += 1  # q is the vertex's cluster now
         for (i, f, far_end), line in zip(moved, lines, strict=False):
+            old = self.branches[i]
+            if vid not in (old.u, old.v):  # taken over from a neighbour
+                gone = old.u if old.v == far_end else old.v
+                self.incident[gone].remove(i)
+                self.incident[vid].append(i)
             route = np.vstack([line, f.route[f.cut + 1 :]])
             # keep each branch's direction (u -> v) as it was
             if self.branches[i].v == far_end and self.branches[i].u != far_end:
