@@ -255,6 +255,7 @@ def build_graph(
     pending: list[list[tuple[float, int, int]]] = [[] for _ in positions]
     edges: list[Edge] = []
     for k, (u, v, path) in enumerate(edge_list):
+        u, v = int(u), int(v)
         steps, length = path_length(path)
         edges.append(Edge(u, v, max(1, steps), length, -1, -1, path))
         for end, vid in ((0, u), (1, v)):

@@ -211,7 +211,8 @@ def relocate_junctions(
     """
     r = _Relocator(sk, skeleton, free, dist)
     deg = sk.degrees()
-    for vid in np.flatnonzero(deg >= 3):
+    junctions = [int(v) for v in np.flatnonzero(deg >= 3)]
+    for vid in junctions:
         mine = r.at(vid)
         if any(r.branches[i].u == r.branches[i].v for i in mine):
             continue
@@ -223,8 +224,8 @@ def relocate_junctions(
         q = r.target(vid, met[0], max_shift) if met else None
         if q is not None:
             r.move(vid, q, [(i, f, r.other_end(i, vid)) for i, f in zip(mine, fits, strict=True)])
-    for vid in np.flatnonzero(deg >= 3):
-        _take_over(r, int(vid), near, far, max_shift, tolerance)
+    for vid in junctions:
+        _take_over(r, vid, near, far, max_shift, tolerance)
     return r.result()
 
 

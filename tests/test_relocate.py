@@ -161,3 +161,9 @@ def test_take_over_refused_when_the_new_route_would_cross_an_obstacle():
     free[20, 18] = False  # on the straight corridor line the left branch would take
     out = relocate_junctions(sk, image, free, np.full(image.shape, 12.0, dtype=np.float32))
     assert out.degrees().tolist() == [3, 4, 1, 1, 1, 1, 1]
+
+
+def test_ids_stay_python_ints():
+    g = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2).graph
+    assert all(type(nb.id) is int for v in g.vertices for nb in v.neighbors)
+    assert all(type(e.u) is int and type(e.v) is int for e in g.edges)
