@@ -20,6 +20,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from extraction import ExtractionError, extract, kernels
+from extraction.compare import empty_cycles
+from extraction.floorplan import draw_floor
 from extraction.graph import DIRECTIONS, path_length
 from extraction.load import FREE
 
@@ -388,3 +390,20 @@ def test_remove_clusters_keeps_topology(case):
     assume(not blocks.any())
     assert n_skeleton_components(out) == n_skeleton_components(thin)
     assert n_bg4(out) == n_bg4(thin)
+
+
+# ---- generated floor plans with SLAM-like specks -----------------------------------------------
+@pytest.mark.parametrize("thinning", ["ordered", "zhang-suen"])
+@pytest.mark.parametrize("style", ["office", "campus", "lab"])
+@pytest.mark.parametrize("seed", [11, 12])
+def test_generated_floors_with_specks(seed, style, thinning):
+    """Rooms, doors, loops and pillars at building scale (where junctions get relocated),
+    sprinkled with occupied/unknown/free specks; also no cycle round empty floor."""
+    rng = np.random.default_rng(seed)
+    img = draw_floor(seed, style=style)
+    k = int(rng.integers(50, 300))
+    rows, cols = rng.integers(0, img.shape[0], k), rng.integers(0, img.shape[1], k)
+    img[rows, cols] = rng.choice(np.array([0, 205, 254], dtype=np.uint8), k)
+    ex = extract_checked(img, resolution=0.05, thinning=thinning)
+    check_invariants(ex)
+    assert empty_cycles(ex.graph, ex.grid.classes != FREE) == []
