@@ -280,8 +280,8 @@ def _rewire(
     """Replace the routes' ``heads`` (junction -> cut pixel) by ``lines`` (new junction ->
     cut pixel) if the lines are free, touch no other route nor each other (beyond their
     ends: ``hub`` pixels out from the new junction, the cut pixel, and with
-    ``end_cluster`` the last line's end vertex and its pixel cluster) and keep the skeleton 1 pixel
-    thin; else change nothing.
+    ``end_cluster`` the last line's end vertex and its pixel cluster) and keep the
+    skeleton 1 pixel thin; else change nothing.
 
     ``coverage`` counts the routes through every pixel; in the edited window the
     skeleton becomes exactly the covered pixels (the old junction's leftovers go).
