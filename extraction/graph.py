@@ -117,6 +117,12 @@ def pixel_line(a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:
     return np.stack([cols, rows], axis=1)
 
 
+def arc_lengths(path: np.ndarray) -> np.ndarray:
+    """Metric length (px) from the first pixel of an 8-connected path to each of its pixels."""
+    steps = np.abs(np.diff(path, axis=0))
+    return np.r_[0.0, np.cumsum(np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0))]
+
+
 def path_length(path: np.ndarray) -> tuple[int, float]:
     """(pixel steps, metric length in px) of an 8-connected pixel path."""
     if len(path) < 2:

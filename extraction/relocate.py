@@ -25,14 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .graph import pixel_line
+from .graph import arc_lengths, pixel_line
 from .topology import Branch, Skeleton
-
-
-def _arc_length(path: np.ndarray) -> np.ndarray:
-    steps = np.abs(np.diff(path, axis=0))
-    seg = np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0)
-    return np.r_[0.0, np.cumsum(seg)]
 
 
 def _meeting_point(
@@ -68,7 +62,7 @@ class _Fit:
 
 
 def _fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> _Fit | None:
-    s = _arc_length(route)
+    s = arc_lengths(route)
     window = (s >= near * clear) & (s <= far * clear)
     if window.sum() < 3:
         return None
@@ -102,8 +96,7 @@ class _Relocator:
         return list(self.incident[vid])
 
     def route_from(self, i: int, vid: int) -> np.ndarray:
-        b = self.branches[i]
-        return b.path if b.u == vid else b.path[::-1]
+        return self.branches[i].route_from(vid)
 
     def target(
         self, vid: int, q: np.ndarray, max_shift: float, min_shift_px: float = 1.5
@@ -182,8 +175,7 @@ class _Relocator:
         self.pixels[vid] = rep[None, :].astype(np.int64)
 
     def other_end(self, i: int, vid: int) -> int:
-        b = self.branches[i]
-        return b.v if b.u == vid else b.u
+        return self.branches[i].other_end(vid)
 
     def result(self) -> Skeleton:
         return Skeleton(self.positions, self.branches, self.pixels)

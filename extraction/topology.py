@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from . import kernels
-from .graph import MapInfo, TopoGraph, build_graph, path_length
+from .graph import MapInfo, TopoGraph, arc_lengths, build_graph, path_length
 from .tables import POPCOUNT, neighbour_codes
 
 
@@ -26,6 +26,13 @@ class Branch:
     @property
     def length(self) -> float:
         return path_length(self.path)[1]
+
+    def route_from(self, vid: int) -> np.ndarray:
+        """The path leaving ``vid`` (u's side for a loop)."""
+        return self.path if self.u == vid else self.path[::-1]
+
+    def other_end(self, vid: int) -> int:
+        return self.v if self.u == vid else self.u
 
 
 @dataclass
@@ -143,9 +150,9 @@ def _merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
         return
     a, b = sk.branches[idx[0]], sk.branches[idx[1]]
     pa = a.path if a.v == vid else a.path[::-1]  # ... -> vid
-    pb = b.path if b.u == vid else b.path[::-1]  # vid -> ...
+    pb = b.route_from(vid)  # vid -> ...
     start = a.u if a.v == vid else a.v
-    end = b.v if b.u == vid else b.u
+    end = b.other_end(vid)
     if start == end and start != vid:
         # merging would create a self-loop: vid stays as the loop's midway vertex
         return
@@ -316,9 +323,7 @@ def subdivide(sk: Skeleton, max_edge_length_px: float) -> Skeleton:
         if parts == 1:
             out.append(b)
             continue
-        steps = np.abs(np.diff(b.path, axis=0))
-        seg = np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0)
-        cum = np.r_[0.0, np.cumsum(seg)]
+        cum = arc_lengths(b.path)
         cuts = [int(np.argmin(np.abs(cum - length * k / parts))) for k in range(1, parts)]
         prev_vertex, prev_idx = b.u, 0
         for cut in cuts:
@@ -346,12 +351,8 @@ def split_crowded(sk: Skeleton) -> Skeleton:
         c, r = positions[vid]
         mine = [i for i, b in enumerate(branches) if vid in (b.u, b.v)]
 
-        def route_from_vertex(i: int, vid: int = vid) -> np.ndarray:
-            b = branches[i]
-            return b.path if b.u == vid else b.path[::-1]
-
-        def bearing(i: int, c: int = c, r: int = r) -> float:
-            p = route_from_vertex(i)
+        def bearing(i: int, vid: int = vid, c: int = c, r: int = r) -> float:
+            p = branches[i].route_from(vid)
             q = p[min(5, len(p) - 1)]
             return float(np.arctan2(q[0] - c, -(q[1] - r)))
 
@@ -362,7 +363,7 @@ def split_crowded(sk: Skeleton) -> Skeleton:
         # pixel next to the vertex), or failing that on a free neighbour pixel
         twin_px = None
         for i in moved:
-            p = route_from_vertex(i)
+            p = branches[i].route_from(vid)
             if len(p) > 2 and tuple(p[1]) not in taken:
                 twin_px = (int(p[1][0]), int(p[1][1]))
                 break
@@ -376,12 +377,10 @@ def split_crowded(sk: Skeleton) -> Skeleton:
         positions.append(twin_px)
         pixels.append(np.array([twin_px]))
         for i in moved:
-            p = route_from_vertex(i)
+            p = branches[i].route_from(vid)
             rest = p[2:] if len(p) > 2 and tuple(p[1]) == twin_px else p[1:]
             route = np.vstack([[twin_px], rest])
-            b = branches[i]
-            other = b.v if b.u == vid else b.u
-            branches[i] = Branch(t, other, route)
+            branches[i] = Branch(t, branches[i].other_end(vid), route)
         branches.append(Branch(vid, t, np.array([[c, r], twin_px])))
     return split_crowded(Skeleton(positions, branches, pixels))
 
