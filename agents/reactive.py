@@ -47,9 +47,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from topo_gym.paths import dijkstra, shortest_path_tree
+from topo_gym.paths import shortest_path_tree
 
 from .base import Policy, distinct_neighbours, pick_best
+from .tsp import all_pairs
 
 
 class _Reactive(Policy):
@@ -140,16 +141,9 @@ class HeuristicPathfinderCognitive(_Reactive):
     def reset(self, env, seed: int | None = None) -> None:
         super().reset(env, seed)
         lay = self.layout
-        n = lay.n_vertices
-        # all-pairs shortest costs once per episode (graphs are small; O(N E log N))
-        self.dist = np.array([dijkstra(lay, s) for s in range(n)], dtype=float)
-        weights = [
-            w
-            for row, nb in zip(lay.slot_weight, lay.slot_neighbor, strict=True)
-            for w, u in zip(row, nb, strict=True)
-            if u >= 0
-        ]
-        self.min_cost, self.max_cost = float(min(weights)), float(max(weights))
+        self.dist, _ = all_pairs(lay)  # shortest costs, cached per layout
+        weights = lay.weight_array[lay.mask]
+        self.min_cost, self.max_cost = float(weights.min()), float(weights.max())
         #: remaining vertices of each agent's route (next hop first)
         self.routes: list[list[int]] = [[] for _ in range(self.sim.n_agents)]
         #: each agent's last goal, for inspection

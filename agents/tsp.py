@@ -51,13 +51,6 @@ def cheapest_edges(layout) -> list[dict[int, int]]:
     return [{u: w for u, _, w in row} for row in distinct_neighbours(layout)]
 
 
-def dijkstra_tree(
-    layout, source: int, allowed: set[int] | frozenset[int] | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """(dist, pred) from ``source`` (see :func:`topo_gym.paths.shortest_path_tree`)."""
-    return shortest_path_tree(layout, source, allowed=allowed)
-
-
 def all_pairs(layout, allowed: Iterable[int] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(D, P): ``D[s, v]`` cost (px) of a shortest path s -> v, ``P[s, v]`` its last-but-one vertex.
 
@@ -74,7 +67,7 @@ def all_pairs(layout, allowed: Iterable[int] | None = None) -> tuple[np.ndarray,
     P = np.full((n, n), -1, dtype=np.int64)
     sources = range(n) if subset is None else sorted(subset)
     for s in sources:
-        D[s], P[s] = dijkstra_tree(layout, s, subset)
+        D[s], P[s] = shortest_path_tree(layout, s, allowed=subset)
     D.flags.writeable = False
     P.flags.writeable = False
     cache[key] = (D, P)
