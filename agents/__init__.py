@@ -6,8 +6,9 @@ of maps x team sizes x policies x seeds (see :mod:`agents.evaluate`).
 
 from __future__ import annotations
 
-import difflib
 import importlib
+
+from extraction.yamlio import did_you_mean
 
 from .base import Policy, run_episode
 
@@ -35,9 +36,8 @@ def policy_names() -> list[str]:
 def make_policy(name: str, **params) -> Policy:
     """A fresh policy by name (RAND CR HCR HPCC CGG MSP GBS SEBS CBLS DTAG TSP, ppo with path=)."""
     if name not in POLICIES:
-        close = difflib.get_close_matches(name, POLICIES, n=1)
         upper = [n for n in POLICIES if n.lower() == str(name).lower()]
-        hint = f"; did you mean '{(upper or close)[0]}'?" if (upper or close) else ""
+        hint = f"; did you mean '{upper[0]}'?" if upper else did_you_mean(name, POLICIES)
         raise ValueError(f"unknown policy '{name}'{hint} (policies: {', '.join(POLICIES)})")
     module, cls = POLICIES[name].split(":")
     try:

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import difflib
 import os
 from pathlib import Path
+
+from .yamlio import did_you_mean
 
 MAPS_DIR = Path(__file__).resolve().parent / "maps"
 DEFAULT_MAP = "office"
@@ -21,8 +22,7 @@ def bundled_names() -> list[str]:
 def _folder(name: str) -> Path:
     names = bundled_names()
     if name not in names:
-        close = difflib.get_close_matches(name, names, n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
+        hint = did_you_mean(name, names)
         raise ValueError(f"unknown bundled map '{name}'{hint} (bundled: {', '.join(names)})")
     return MAPS_DIR / name
 

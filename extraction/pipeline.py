@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import os
 import time
 from dataclasses import asdict, dataclass, field, fields
@@ -15,7 +14,7 @@ from .graph import TopoGraph
 from .load import FREE, UNKNOWN, GridMap, load_map
 from .relocate import relocate_junctions
 from .skeleton import ExtractionError
-from .yamlio import read_mapping
+from .yamlio import did_you_mean, read_mapping
 
 
 @dataclass
@@ -75,8 +74,7 @@ KEEP_CHOICES = ("largest", "all", "robot")
 
 
 def _unknown_key(key: str, where: str) -> ValueError:
-    close = difflib.get_close_matches(key, Params.names(), n=1)
-    hint = f"; did you mean '{close[0]}'?" if close else ""
+    hint = did_you_mean(key, Params.names())
     return ValueError(
         f"{where}: unknown parameter '{key}'{hint} (known: {', '.join(Params.names())})"
     )

@@ -1,4 +1,5 @@
-"""Reading YAML files that must hold a mapping, with one-line errors naming the file."""
+"""Reading YAML files that must hold a mapping, with one-line errors naming the file;
+did-you-mean hints for unknown names."""
 
 from __future__ import annotations
 
@@ -25,8 +26,13 @@ def read_mapping(path: str | os.PathLike, what: str = "config file") -> dict:
     return doc
 
 
+def did_you_mean(word: str, choices) -> str:
+    """``"; did you mean 'x'?"`` for the closest of ``choices``, or ``""`` if none is close."""
+    close = difflib.get_close_matches(str(word), list(choices), n=1)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
 def unknown_key(where: str, key: str, known) -> ValueError:
     """A ValueError for an unknown key, with a did-you-mean and the known keys."""
-    close = difflib.get_close_matches(str(key), list(known), n=1)
-    hint = f"; did you mean '{close[0]}'?" if close else ""
+    hint = did_you_mean(key, known)
     return ValueError(f"{where}: unknown key '{key}'{hint} (known: {', '.join(known)})")

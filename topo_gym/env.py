@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import math
 import os
 from pathlib import Path
@@ -13,6 +12,7 @@ import numpy as np
 from gymnasium import spaces
 
 from extraction.graph import DIRECTIONS
+from extraction.yamlio import did_you_mean
 
 from .layout import N_SLOTS, Layout
 from .maps import resolve
@@ -355,8 +355,7 @@ def raise_unknown(kwargs: dict) -> None:
     params = inspect.signature(TopoPatrolEnv.__init__).parameters
     known = [p for p in params if p not in ("self", "unknown")]
     key = next(iter(kwargs))
-    close = difflib.get_close_matches(key, known, n=1)
-    hint = f"; did you mean '{close[0]}'?" if close else ""
+    hint = did_you_mean(key, known)
     raise ValueError(
         f"TopoPatrol-v0: unknown argument '{key}'{hint} (arguments: {', '.join(known)})"
     )

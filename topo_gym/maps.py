@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import difflib
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +11,7 @@ import numpy as np
 from extraction import TopoGraph, extract, load_graph
 from extraction.bundled import DEFAULT_MAP, bundled_graph, bundled_map, bundled_names
 from extraction.load import IMAGE_SUFFIXES, load_map
+from extraction.yamlio import did_you_mean
 
 GRAPH_SUFFIXES = (".graph", ".json")
 MAP_SUFFIXES = (".yaml", ".yml", *IMAGE_SUFFIXES)
@@ -48,8 +48,7 @@ def resolve(map_arg: str | os.PathLike | TopoGraph | None = None) -> MapSource:
     if not path.exists():
         if suffix in GRAPH_SUFFIXES or suffix in MAP_SUFFIXES or os.sep in text:
             raise ValueError(f"map: {path}: no such file")
-        close = difflib.get_close_matches(text, names, n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
+        hint = did_you_mean(text, names)
         raise ValueError(f"map: unknown map '{text}'{hint} (bundled maps: {', '.join(names)})")
     if suffix in GRAPH_SUFFIXES:
         graph = load_graph(path)

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from extraction.yamlio import did_you_mean
+
 from .layout import Layout
 from .paths import dijkstra
 
@@ -96,10 +98,7 @@ def from_poses(layout: Layout, n_agents: int, key: str, path: Path | None) -> li
         raise ValueError(f"start='poses:{key}' needs initial_poses=<path to initial_poses.txt>")
     poses = read_initial_poses(Path(path))
     if key not in poses:
-        import difflib
-
-        close = difflib.get_close_matches(key, list(poses), n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
+        hint = did_you_mean(key, poses)
         raise ValueError(f"start: no poses '{key}' in {path}{hint}")
     if len(poses[key]) != n_agents:
         raise ValueError(f"start: '{key}' has {len(poses[key])} poses for n_agents={n_agents}")
