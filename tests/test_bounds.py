@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import ANCHORS_DIR, REPORT
+from graphs import cycle_graph
+from graphs import four_vertex_line as line_graph
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -22,7 +24,6 @@ from agents.bounds import (
     team_bound,
 )
 from agents.tsp import HELD_KARP_MAX, all_pairs, optimal_tour_length, tour_cost, tsp_tour
-from extraction.graph import MapInfo, build_graph
 from topo_gym.env import TopoPatrolEnv
 
 ANCHORS = ANCHORS_DIR
@@ -30,27 +31,6 @@ GRID = ANCHORS / "maps" / "grid" / "grid.graph"
 EXAMPLE = ANCHORS / "maps" / "example" / "example.graph"
 ONE_R5 = ANCHORS / "maps" / "1r5" / "1r5.graph"
 needs_anchors = pytest.mark.skipif(not GRID.is_file(), reason="patrolling_sim anchors missing")
-
-
-def straight(a, b):
-    steps = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
-    dc, dr = (b[0] - a[0]) // steps, (b[1] - a[1]) // steps
-    return np.array([(a[0] + i * dc, a[1] + i * dr) for i in range(steps + 1)], dtype=np.int64)
-
-
-def line_graph():
-    """0 -10- 1 -20- 2 -5- 3 (px; 0.1 m/px): length 3.5 s."""
-    p = [(5, 5), (15, 5), (35, 5), (40, 5)]
-    return build_graph(
-        p, [(i, i + 1, straight(p[i], p[i + 1])) for i in range(3)], MapInfo(50, 10, 0.1)
-    )
-
-
-def cycle_graph():
-    """5-cycle of 20, 30, 30, 50, 30 px: 16 s a lap."""
-    p = [(10, 10), (30, 10), (60, 10), (60, 40), (10, 40)]
-    edges = [(i, (i + 1) % 5, straight(p[i], p[(i + 1) % 5])) for i in range(5)]
-    return build_graph(p, edges, MapInfo(80, 50, 0.1))
 
 
 def layout_of(graph_or_path):

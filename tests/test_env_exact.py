@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 import pytest
+from graphs import route
 
 from extraction.graph import DIRECTIONS, MapInfo, build_graph
 from topo_gym.env import TopoPatrolEnv
@@ -33,17 +34,6 @@ N, NE, E, SE, S, SW, W, NW = range(8)
 
 
 # ---- hand-drawn graphs -------------------------------------------------------------
-def route(*corners: tuple[int, int]) -> np.ndarray:
-    """8-connected pixel path through ``corners`` (each leg straight or diagonal)."""
-    out = [corners[0]]
-    for (c0, r0), (c1, r1) in zip(corners[:-1], corners[1:], strict=True):
-        steps = max(abs(c1 - c0), abs(r1 - r0))
-        dc, dr = (c1 - c0) // steps, (r1 - r0) // steps
-        assert (c0 + steps * dc, r0 + steps * dr) == (c1, r1), "legs must be straight/diagonal"
-        out += [(c0 + i * dc, r0 + i * dr) for i in range(1, steps + 1)]
-    return np.array(out, dtype=np.int64)
-
-
 def line_graph():
     """0 --10-- 1 ----20---- 2, left to right (total weight 30 ticks = 3 s)."""
     p = [(5, 5), (15, 5), (35, 5)]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from graphs import route
 from test_invariants import check_invariants
 
 from extraction import extract
@@ -50,19 +51,32 @@ def test_symmetric_crossing_stays_where_it_is():
         assert junctions(g) == [(30, 30, 4)]
 
 
+def drawn(branches: list[Branch], shape: tuple[int, int]) -> np.ndarray:
+    """The skeleton image of ``branches``' routes."""
+    image = np.zeros(shape, dtype=bool)
+    for b in branches:
+        image[b.path[:, 1], b.path[:, 0]] = True
+    return image
+
+
+def assert_routes_join_their_vertices(sk: Skeleton) -> None:
+    """Every route runs from its u's pixel to its v's pixel, 8-connected."""
+    for b in sk.branches:
+        assert tuple(b.path[0]) == sk.positions[b.u] and tuple(b.path[-1]) == sk.positions[b.v]
+        assert (np.abs(np.diff(b.path, axis=0)).max(axis=1) == 1).all()
+
+
 def hand_skeleton() -> tuple[Skeleton, np.ndarray]:
     """Three branches whose far parts meet at (20, 10); the junction sits at (20, 16)."""
     j = (20, 16)
-    left = np.vstack([pixel_line(j, (14, 10)), pixel_line((14, 10), (0, 10))[1:]])
-    right = np.vstack([pixel_line(j, (26, 10)), pixel_line((26, 10), (40, 10))[1:]])
-    down = pixel_line(j, (20, 39))
     positions = [j, (0, 10), (40, 10), (20, 39)]
-    branches = [Branch(0, 1, left), Branch(0, 2, right), Branch(3, 0, down[::-1])]
-    pixels = [np.array([j]), np.array([(0, 10)]), np.array([(40, 10)]), np.array([(20, 39)])]
-    image = np.zeros((40, 41), dtype=bool)
-    for b in branches:
-        image[b.path[:, 1], b.path[:, 0]] = True
-    return Skeleton(positions, branches, pixels), image
+    branches = [
+        Branch(0, 1, route(j, (14, 10), (0, 10))),
+        Branch(0, 2, route(j, (26, 10), (40, 10))),
+        Branch(3, 0, route((20, 39), j)),
+    ]
+    pixels = [np.array([p]) for p in positions]
+    return Skeleton(positions, branches, pixels), drawn(branches, (40, 41))
 
 
 def test_relocate_on_a_hand_built_skeleton():
@@ -73,15 +87,9 @@ def test_relocate_on_a_hand_built_skeleton():
     out = relocate_junctions(sk, image, free, dist)
     assert out.positions[0] == (20, 10)
     assert out.positions[1:] == sk.positions[1:]
-    # every route still runs from its u's pixel to its v's pixel, 8-connected
-    for b in out.branches:
-        assert tuple(b.path[0]) == out.positions[b.u] and tuple(b.path[-1]) == out.positions[b.v]
-        assert (np.abs(np.diff(b.path, axis=0)).max(axis=1) == 1).all()
+    assert_routes_join_their_vertices(out)
     # the skeleton image is exactly the new routes
-    drawn = np.zeros_like(image)
-    for b in out.branches:
-        drawn[b.path[:, 1], b.path[:, 0]] = True
-    assert np.array_equal(image, drawn)
+    assert np.array_equal(image, drawn(out.branches, image.shape))
     # the input skeleton's routes are not modified
     assert all(np.array_equal(a, b.path) for a, b in zip(before, sk.branches, strict=True))
 
@@ -118,23 +126,17 @@ def dip_skeleton() -> tuple[Skeleton, np.ndarray]:
     junction J2 = (20, 28) below it, where a loop's two sides (cols 14 and 26) start;
     J1 = (28, 20) on the corridor has the right part, a branch up and the link to J2."""
     j1, j2 = (28, 20), (20, 28)
-    left = np.vstack([pixel_line(j2, (12, 20)), pixel_line((12, 20), (0, 20))[1:]])
-    low_left = np.vstack([pixel_line(j2, (14, 34)), pixel_line((14, 34), (14, 60))[1:]])
-    low_right = np.vstack([pixel_line(j2, (26, 34)), pixel_line((26, 34), (26, 60))[1:]])
     positions = [j1, j2, (0, 20), (28, 0), (60, 20), (14, 60), (26, 60)]
     branches = [
-        Branch(0, 3, pixel_line(j1, (28, 0))),
-        Branch(0, 4, pixel_line(j1, (60, 20))),
-        Branch(0, 1, pixel_line(j1, j2)),
-        Branch(1, 2, left),
-        Branch(1, 5, low_left),
-        Branch(1, 6, low_right),
+        Branch(0, 3, route(j1, (28, 0))),
+        Branch(0, 4, route(j1, (60, 20))),
+        Branch(0, 1, route(j1, j2)),
+        Branch(1, 2, route(j2, (12, 20), (0, 20))),
+        Branch(1, 5, route(j2, (14, 34), (14, 60))),
+        Branch(1, 6, route(j2, (26, 34), (26, 60))),
     ]
     pixels = [np.array([p]) for p in positions]
-    image = np.zeros((61, 61), dtype=bool)
-    for b in branches:
-        image[b.path[:, 1], b.path[:, 0]] = True
-    return Skeleton(positions, branches, pixels), image
+    return Skeleton(positions, branches, pixels), drawn(branches, (61, 61))
 
 
 def test_junction_on_the_corridor_takes_over_the_corridor_branch():
@@ -147,12 +149,8 @@ def test_junction_on_the_corridor_takes_over_the_corridor_branch():
     assert {left.u, left.v} == {0, 2}
     assert set(left.path[:, 1].tolist()) == {20}  # straight along the corridor
     assert len(left.path) == 29
-    drawn = np.zeros_like(image)
-    for b in out.branches:
-        assert tuple(b.path[0]) == out.positions[b.u] and tuple(b.path[-1]) == out.positions[b.v]
-        assert (np.abs(np.diff(b.path, axis=0)).max(axis=1) == 1).all()
-        drawn[b.path[:, 1], b.path[:, 0]] = True
-    assert np.array_equal(image, drawn)
+    assert_routes_join_their_vertices(out)
+    assert np.array_equal(image, drawn(out.branches, image.shape))
 
 
 def test_take_over_refused_when_the_new_route_would_cross_an_obstacle():

@@ -17,6 +17,7 @@ import warnings
 import numpy as np
 import pytest
 from conftest import REPORT
+from graphs import route
 
 import agents
 from agents.bayesian import MAP_TABLE, ConcurrentBayesianLearning, GreedyBayesian
@@ -35,17 +36,6 @@ SPT = 0.1  # seconds per tick on every hand-drawn graph
 
 
 # ---- hand-drawn graphs and a driver --------------------------------------------------
-def route(*corners: tuple[int, int]) -> np.ndarray:
-    """8-connected pixel path through ``corners`` (each leg straight or diagonal)."""
-    out = [corners[0]]
-    for (c0, r0), (c1, r1) in itertools.pairwise(corners):
-        steps = max(abs(c1 - c0), abs(r1 - r0))
-        dc, dr = (c1 - c0) // steps, (r1 - r0) // steps
-        assert (c0 + steps * dc, r0 + steps * dr) == (c1, r1), "legs must be straight/diagonal"
-        out += [(c0 + i * dc, r0 + i * dr) for i in range(1, steps + 1)]
-    return np.array(out, dtype=np.int64)
-
-
 def graph(size, positions, edges):
     """``edges``: (u, v, *intermediate corners); straight legs between corners."""
     paths = [(u, v, route(positions[u], *mid, positions[v])) for u, v, *mid in edges]

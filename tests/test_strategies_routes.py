@@ -12,6 +12,8 @@ from collections import deque
 import numpy as np
 import pytest
 from conftest import ANCHORS_DIR
+from graphs import cycle_graph, polygon_graph, route
+from graphs import four_vertex_line as line_graph
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -48,39 +50,10 @@ needs_anchors = pytest.mark.skipif(not GRID.is_file(), reason="patrolling_sim an
 
 
 # ---- hand-drawn graphs ----------------------------------------------------------------
-def route_px(*corners: tuple[int, int]) -> np.ndarray:
-    """8-connected pixel path through ``corners`` (legs straight or diagonal)."""
-    out = [corners[0]]
-    for (c0, r0), (c1, r1) in zip(corners[:-1], corners[1:], strict=True):
-        steps = max(abs(c1 - c0), abs(r1 - r0))
-        dc, dr = (c1 - c0) // steps, (r1 - r0) // steps
-        out += [(c0 + i * dc, r0 + i * dr) for i in range(1, steps + 1)]
-    return np.array(out, dtype=np.int64)
-
-
-def polygon_graph(points):
-    """The cycle through ``points`` in order (straight legs)."""
-    n = len(points)
-    edges = [(i, (i + 1) % n, route_px(points[i], points[(i + 1) % n])) for i in range(n)]
-    return build_graph(points, edges, MapInfo(120, 120, 0.1))
-
-
-def cycle_graph():
-    """5-cycle with weights 20, 30, 30, 50, 30 px: one lap = 160 px = 16 s."""
-    return polygon_graph([(10, 10), (30, 10), (60, 10), (60, 40), (10, 40)])
-
-
 def even_cycle_graph():
     """8-cycle of 10 px edges around a square: one lap = 8 s."""
     pts = [(10, 10), (20, 10), (30, 10), (30, 20), (30, 30), (20, 30), (10, 30), (10, 20)]
     return polygon_graph(pts)
-
-
-def line_graph():
-    """0 -10- 1 -20- 2 -5- 3: length 35 px = 3.5 s, out and back 7 s."""
-    p = [(5, 5), (15, 5), (35, 5), (40, 5)]
-    edges = [(i, i + 1, route_px(p[i], p[i + 1])) for i in range(3)]
-    return build_graph(p, edges, MapInfo(50, 10, 0.1))
 
 
 def dtag_graph(with_d: bool = False):
@@ -94,13 +67,13 @@ def dtag_graph(with_d: bool = False):
     """
     p = [(30, 50), (70, 50), (30, 60), (110, 50)]
     edges = [
-        (0, 1, route_px(p[0], p[1])),
-        (0, 2, route_px(p[0], (10, 50), (10, 60), p[2])),
-        (1, 3, route_px(p[1], p[3])),
+        (0, 1, route(p[0], p[1])),
+        (0, 2, route(p[0], (10, 50), (10, 60), p[2])),
+        (1, 3, route(p[1], p[3])),
     ]
     if with_d:
         p.append((30, 40))
-        edges.append((0, 4, route_px(p[0], p[4])))
+        edges.append((0, 4, route(p[0], p[4])))
     return build_graph(p, edges, MapInfo(130, 80, 0.1))
 
 
@@ -424,7 +397,7 @@ def test_dtag_avoids_announced_goals_and_recomputes_on_conflict():
 
 def test_dtag_falls_back_to_the_best_neighbour():
     # two-vertex graph: the only candidate is announced by the other robot
-    two = build_graph([(5, 5), (25, 5)], [(0, 1, route_px((5, 5), (25, 5)))], MapInfo(30, 10, 0.1))
+    two = build_graph([(5, 5), (25, 5)], [(0, 1, route((5, 5), (25, 5)))], MapInfo(30, 10, 0.1))
     env = make_env(two, n_agents=2, start=[0, 1], horizon=30.0)
     env.reset(seed=0)
     pol = DynamicTaskAssignment()
