@@ -1,8 +1,11 @@
 """How configs/maps/{example,cumberland}.yaml were chosen: a grid over the main parameters.
 
 For each combination, extract the anchor map and compare with the graph
-patrolling_sim ships (extraction.compare); print the best combinations by
-vertex recall, then edge recall. Not a speed benchmark: a reproducible record.
+patrolling_sim ships (extraction.compare); print the best combinations by the
+sum of vertex and edge recall among those within the vertex-count target.
+Each map keeps its config's greyscale classes (``CLASS_KEYS``: cumberland
+counts only its white strokes as free). Runs on two processes. Not a speed
+benchmark: a reproducible record.
 
     python benchmarks/fidelity_sweep.py [example cumberland]
     python benchmarks/fidelity_sweep.py --relocation   # the relocation's constants
@@ -17,6 +20,7 @@ from __future__ import annotations
 import functools
 import itertools
 import sys
+from multiprocessing import Pool
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,15 +30,18 @@ sys.path.insert(0, str(ROOT))
 from extraction import extract, load_graph, pipeline  # noqa: E402
 from extraction.compare import compare  # noqa: E402
 from extraction.relocate import relocate_junctions  # noqa: E402
+from extraction.yamlio import read_mapping  # noqa: E402
 
 ANCHORS = ROOT.parent / "shared" / "anchors" / "patrolling_sim" / "maps"
 CONFIGS = ROOT / "configs" / "maps"
 METHOD_MAPS = ["example", "cumberland"]
+CLASS_KEYS = ("negate", "occupied_thresh", "free_thresh", "min_unknown", "max_unknown")
 GRID = {
-    "min_distance": [0, 2, 4],
-    "spur_clearance_factor": [0.8, 1.0, 1.5, 2.0],
-    "spur_min_m": [0.3, 0.5, 1.0],
-    "junction_merge_factor": [0.0, 0.7],
+    "min_distance": [0, 2, 4, 5, 6],
+    "speck_area_m2": [0.02, 1.0],
+    "spur_clearance_factor": [1.0, 1.5, 2.0],
+    "spur_min_m": [0.5, 1.0, 1.5],
+    "junction_merge_factor": [0.0, 0.7, 1.5],
     "thinning": ["ordered", "zhang-suen"],
     "relocate_junctions": [True, False],
 }
@@ -46,19 +53,29 @@ RELOCATION_GRID = {
 }
 
 
+def class_params(name: str) -> dict:
+    """The greyscale classes a map's config sets (kept fixed by the sweep)."""
+    config = read_mapping(CONFIGS / f"{name}.yaml")
+    return {key: config[key] for key in CLASS_KEYS if key in config}
+
+
+def figures(name: str, params: dict) -> tuple[float, float, float, dict]:
+    ref = load_graph(ANCHORS / name / f"{name}.graph")
+    graph = extract(ANCHORS / name / f"{name}.yaml", **class_params(name), **params).graph
+    f = compare(graph, ref)
+    return f.vertex_recall, f.edge_recall, -f.vertex_count_error, params
+
+
 def sweep_parameters(names: list[str]) -> None:
-    for name in names:
-        ref = load_graph(ANCHORS / name / f"{name}.graph")
-        results = []
-        for values in itertools.product(*GRID.values()):
-            params = dict(zip(GRID, values, strict=True))
-            graph = extract(ANCHORS / name / f"{name}.yaml", **params).graph
-            f = compare(graph, ref)
-            results.append((f.vertex_recall, f.edge_recall, -f.vertex_count_error, params))
-        results.sort(key=lambda r: r[:3], reverse=True)
-        print(f"{name}: best of {len(results)} combinations")
-        for v, e, c, params in results[:5]:
-            print(f"  vertices {v:.0%} edges {e:.0%} count error {-c:.0%}  {params}")
+    combos = [dict(zip(GRID, values, strict=True)) for values in itertools.product(*GRID.values())]
+    with Pool(2) as pool:
+        for name in names:
+            results = pool.starmap(figures, [(name, params) for params in combos])
+            # within the count target first, then by the two recalls
+            results.sort(key=lambda r: (r[2] >= -0.15, r[0] + r[1], r[2]), reverse=True)
+            print(f"{name}: best of {len(results)} combinations (classes: {class_params(name)})")
+            for v, e, c, params in results[:5]:
+                print(f"  vertices {v:.0%} edges {e:.0%} count error {-c:.0%}  {params}")
 
 
 def sweep_relocation() -> None:

@@ -24,6 +24,8 @@ class Fidelity:
     ref_edges: int
     matched_vertices: int
     matched_edges: int
+    # reference edges whose ends are matched and joined in ours, whatever the weight
+    joined_edges: int = 0
 
     @property
     def vertex_count_error(self) -> float:
@@ -81,19 +83,26 @@ def compare(
     weights: dict[tuple[int, int], list[int]] = {}
     for e in ours.edges:
         weights.setdefault((min(e.u, e.v), max(e.u, e.v)), []).append(e.weight_px)
-    matched_edges = 0
+    matched_edges = joined_edges = 0
     for e in ref.edges:
         if e.u not in match or e.v not in match:
             continue
         a, b = match[e.u], match[e.v]
         candidates = weights.get((min(a, b), max(a, b)), [])
+        joined_edges += bool(candidates)
         for k, w in enumerate(candidates):
             if abs(w - e.weight_px) <= weight_tol * e.weight_px:
                 matched_edges += 1
                 candidates.pop(k)
                 break
     return Fidelity(
-        ours.n_vertices, ref.n_vertices, ours.n_edges, ref.n_edges, len(match), matched_edges
+        ours.n_vertices,
+        ref.n_vertices,
+        ours.n_edges,
+        ref.n_edges,
+        len(match),
+        matched_edges,
+        joined_edges,
     )
 
 

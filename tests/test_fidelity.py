@@ -10,14 +10,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 from conftest import ANCHOR_MAP_NAMES, REPORT
+from graphs import four_vertex_line, route
 
 from extraction import extract, load_graph
 from extraction.compare import compare, empty_cycles
 from extraction.graph import MapInfo, build_graph, pixel_line
-from extraction.load import FREE
+from extraction.load import FREE, load_map
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "maps"
 METHOD_MAPS = ("example", "cumberland")
@@ -41,13 +43,15 @@ def figures(extractions):
     REPORT.append("fidelity vs patrolling_sim graphs (ours/shipped, matched within 1.0 m):")
     REPORT.append(
         f"{'map':16s} {'vertices':>9s} {'edges':>9s} {'count err':>9s} "
-        f"{'v matched':>9s} {'e matched':>9s}"
+        f"{'v matched':>9s} {'e matched':>9s} {'e joined':>9s}"
     )
     for name, f in out.items():
         REPORT.append(
             f"{name:16s} {f.ours_vertices:4d}/{f.ref_vertices:<4d} {f.ours_edges:4d}/{f.ref_edges:<4d} "
-            f"{f.vertex_count_error:9.0%} {f.vertex_recall:9.0%} {f.edge_recall:9.0%}"
+            f"{f.vertex_count_error:9.0%} {f.vertex_recall:9.0%} {f.edge_recall:9.0%} "
+            f"{f.joined_edges / max(1, f.ref_edges):9.0%}"
         )
+    REPORT.append("(e joined: shipped edges whose ends match and are joined in ours, any weight)")
     return out
 
 
@@ -81,8 +85,9 @@ def test_every_cycle_of_ours_goes_round_an_obstacle(extractions, name):
 
 
 def test_report_shipped_cycles_round_no_obstacle(extractions):
-    """Shipped graphs with cycles round empty floor were not drawn from these images'
-    skeletons; the report lists them (cumberland has three)."""
+    """A shipped graph with cycles round empty floor was not drawn from a skeleton of
+    the image as its config classes it; the report lists such cycles (the other maps'
+    graphs were partly drawn by hand). The method's two maps have none."""
     REPORT.append("shipped cycles that enclose no obstacle of the map image (vertex ids):")
     counts = {}
     for name, (ex, ref) in extractions.items():
@@ -92,7 +97,47 @@ def test_report_shipped_cycles_round_no_obstacle(extractions):
             listed = "; ".join(" ".join(map(str, ids)) for ids in cycles[:6])
             more = f"; ... ({len(cycles)} in all)" if len(cycles) > 6 else ""
             REPORT.append(f"  {name:16s} {len(cycles):3d}: {listed}{more}")
-    assert counts["example"] == 0 and counts["cumberland"] >= 1
+    assert counts["example"] == 0 and counts["cumberland"] == 0
+
+
+def test_report_shipped_weights_are_straight_lines(anchors_dir):
+    """Most shipped edges of the method's maps cost exactly the Chebyshev distance of
+    their ends (a straight digital line), which ours, following a thinned curve between
+    ends up to 1 m away, meet only within a few pixels."""
+    straight = total = 0
+    for name in METHOD_MAPS:
+        ref = load_graph(anchors_dir / "maps" / name / f"{name}.graph")
+        pos = ref.positions_px()
+        for e in ref.edges:
+            straight += e.weight_px == int(np.abs(pos[e.u] - pos[e.v]).max())
+            total += 1
+    REPORT.append(
+        f"example + cumberland: {straight} of {total} shipped edges cost the Chebyshev "
+        "distance of their ends"
+    )
+    assert straight > total / 2
+
+
+def test_cumberland_graph_was_drawn_on_the_white_strokes(anchors_dir):
+    """Why configs/maps/cumberland.yaml counts only white (255) as free: the shipped
+    graph's vertices lie on the white strokes painted over the grey (254) floor, and
+    with map_server's classes (all the floor free) three of its cycles go round
+    nothing."""
+    folder = anchors_dir / "maps" / "cumberland"
+    ref = load_graph(folder / "cumberland.graph")
+    image = cv2.imread(str(folder / "cumberland.pgm"), cv2.IMREAD_UNCHANGED)
+    white = image == 255
+    cols, rows = ref.positions_px().astype(int).T
+    on_white = white[rows, cols].mean()
+    white_share = white.sum() / (image >= 254).sum()
+    REPORT.append(
+        f"cumberland: {on_white:.0%} of the shipped vertices on white pixels "
+        f"(white: {white_share:.0%} of the floor)"
+    )
+    assert on_white >= 0.95 and white_share < 0.5
+    map_server_classes = load_map(folder / "cumberland.yaml").classes
+    assert (map_server_classes[image == 254] == FREE).all()
+    assert len(empty_cycles(ref, map_server_classes != FREE)) == 3
 
 
 def square_graph(side: int, size: int) -> tuple:
@@ -112,3 +157,24 @@ def test_empty_cycles_on_a_drawn_square():
     assert empty_cycles(graph, blocked) == [[0, 1, 2, 3]]
     # a square smaller than min_area_m2 is a sliver, not a cycle
     assert empty_cycles(graph, np.zeros((30, 30), bool), min_area_m2=1.0) == []
+
+
+def test_compare_on_hand_built_graphs():
+    """0 -10- 1 -20- 2 -5- 3 against copies: a shifted vertex still matches within
+    1 m (10 px at 0.1 m/px) and joins its edges, but a weight off by more than 15 %
+    is joined, not matched; a vertex over 1 m away loses its edges."""
+    ref = four_vertex_line()
+    f = compare(ref, ref)
+    assert (f.matched_vertices, f.matched_edges, f.joined_edges) == (4, 3, 3)
+    # end 3 moved 4 px further out: edge 2-3 is 9 px for 5 (joined, weight off)
+    p = [(5, 5), (15, 5), (35, 5), (44, 5)]
+    ours = build_graph(p, [(i, i + 1, route(p[i], p[i + 1])) for i in range(3)], ref.map)
+    f = compare(ours, ref)
+    assert (f.matched_vertices, f.matched_edges, f.joined_edges) == (4, 2, 3)
+    assert f.vertex_recall == 1.0 and f.edge_recall == 2 / 3
+    # vertex 3 more than 1 m away: it and edge 2-3 are lost
+    p[3] = (52, 5)
+    wider = MapInfo(60, 10, ref.map.resolution)
+    ours = build_graph(p, [(i, i + 1, route(p[i], p[i + 1])) for i in range(3)], wider)
+    f = compare(ours, ref)
+    assert (f.matched_vertices, f.matched_edges, f.joined_edges) == (3, 2, 2)

@@ -1,6 +1,18 @@
 # Extraction parameters for patrolling_sim's cumberland map
 # (topo-extract ../shared/anchors/patrolling_sim/maps/cumberland/cumberland.yaml --config configs/maps/cumberland.yaml)
-# Chosen by benchmarks/fidelity_sweep.py (best match with the shipped graph).
-description: patrolling_sim cumberland
-min_distance: 2
-junction_merge_factor: 0.7
+#
+# cumberland.pgm's floor is grey 254 with white (255) strokes painted along the
+# corridors and through the hall; the graph patrolling_sim ships was drawn on the
+# strokes: 39 of its 40 vertices lie on white pixels (white is 40 % of the floor),
+# and its cycles go round grey islands of the floor. So only white counts as free
+# here (EVG-THIN's unknown band up to 254); with map_server's thresholds the floor
+# is all free and the graph follows the rooms instead (docs/extraction.md).
+# The other values were chosen by benchmarks/fidelity_sweep.py (best match with
+# the shipped graph).
+description: patrolling_sim cumberland (white strokes as free space)
+min_unknown: 90
+max_unknown: 254
+speck_area_m2: 1.0
+min_distance: 5
+spur_min_m: 1.0
+junction_merge_factor: 1.5
