@@ -44,6 +44,7 @@ GRID = {
     "junction_merge_factor": [0.0, 0.7, 1.5],
     "thinning": ["ordered", "zhang-suen"],
     "relocate_junctions": [True, False],
+    "dead_end_extension_m": [0.0, 0.4],
 }
 RELOCATION_GRID = {
     "near": [0.5, 1.0, 1.5],

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import skeleton as sk_stage
 from . import topology
+from .dead_ends import extend_dead_ends
 from .graph import TopoGraph
 from .load import FREE, UNKNOWN, GridMap, load_map
 from .relocate import relocate_junctions
@@ -58,6 +59,8 @@ class Params:
     junction_merge_factor: float = 0.0
     # Junctions move to where their branches' centre lines meet (see relocate.py)
     relocate_junctions: bool = True
+    # Dead ends move this much further out along their bearing (dead_ends.py)
+    dead_end_extension_m: float = 0.0
     # Optional subdivision of long edges with degree-2 vertices
     max_edge_length_m: float | None = None
     # Bearing of an edge is measured this many pixels along its route
@@ -128,6 +131,7 @@ def _check(p: Params, where: str) -> None:
         "spur_min_m",
         "spur_clearance_factor",
         "junction_merge_factor",
+        "dead_end_extension_m",
     ):
         number(name)
     number("max_distance", positive=True, allow_none=True)
@@ -135,6 +139,9 @@ def _check(p: Params, where: str) -> None:
     number("resolution", positive=True, allow_none=True)
     if not isinstance(p.direction_lookahead, int) or p.direction_lookahead < 1:
         raise ValueError(f"{where}: 'direction_lookahead' must be an integer >= 1")
+    for name in ("pruning", "robot_close", "relocate_junctions"):
+        if not isinstance(getattr(p, name), bool):
+            raise ValueError(f"{where}: '{name}' must be true or false, got {getattr(p, name)!r}")
     if p.thinning not in ("ordered", "zhang-suen"):
         raise ValueError(f"{where}: 'thinning' must be ordered or zhang-suen, got {p.thinning!r}")
     if p.keep not in KEEP_CHOICES:
@@ -248,6 +255,8 @@ def extract(source, config=None, **params) -> Extraction:
         skeleton[removed[:, 1], removed[:, 0]] = False
     if p.relocate_junctions:
         skel = relocate_junctions(skel, skeleton, free, dist)
+    if p.dead_end_extension_m > 0:
+        skel = extend_dead_ends(skel, skeleton, free, int(round(p.dead_end_extension_m / res)))
     skel = topology.split_loops(skel)
     if p.max_edge_length_m is not None:
         skel = topology.subdivide(skel, p.max_edge_length_m / res)

@@ -16,3 +16,4 @@ speck_area_m2: 1.0
 min_distance: 5
 spur_min_m: 1.0
 junction_merge_factor: 1.5
+dead_end_extension_m: 0.4

@@ -6,3 +6,4 @@ thinning: zhang-suen
 min_distance: 2
 spur_clearance_factor: 1.0
 junction_merge_factor: 0.7
+dead_end_extension_m: 0.4
