@@ -179,6 +179,9 @@ def test_missing_config_file(tmp_path, free_map):
         ({"robot_loc": "here"}, ("robot_loc",)),
         ({"keep": "robot"}, ("robot_loc",)),
         ({"pruning": True, "resolution": 0}, ("resolution",)),
+        ({"pruning": "yes"}, ("pruning", "true or false")),
+        ({"relocate_junctions": 1}, ("relocate_junctions", "true or false")),
+        ({"dead_end_extension_m": -0.1}, ("dead_end_extension_m", ">= 0")),
     ],
 )
 def test_bad_parameter_values(free_map, params, words):
