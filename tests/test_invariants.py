@@ -269,6 +269,7 @@ PARAMS = st.fixed_dictionaries(
         "max_distance": st.sampled_from([2.0, 4.0]),
         "pruning": st.booleans(),
         "direction_lookahead": st.integers(1, 8),
+        "dead_end_extension_m": st.sampled_from([0.1, 0.25]),
     },
 )
 
@@ -404,6 +405,8 @@ def test_generated_floors_with_specks(seed, style, thinning):
     k = int(rng.integers(50, 300))
     rows, cols = rng.integers(0, img.shape[0], k), rng.integers(0, img.shape[1], k)
     img[rows, cols] = rng.choice(np.array([0, 205, 254], dtype=np.uint8), k)
-    ex = extract_checked(img, resolution=0.05, thinning=thinning)
+    # the zhang-suen runs also bleed and extend dead ends, as the method maps' configs
+    extra = {"min_distance": 2, "dead_end_extension_m": 0.4} if thinning == "zhang-suen" else {}
+    ex = extract_checked(img, resolution=0.05, thinning=thinning, **extra)
     check_invariants(ex)
     assert empty_cycles(ex.graph, ex.grid.classes != FREE) == []
