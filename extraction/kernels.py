@@ -88,7 +88,6 @@ def _remove_clusters(img, free, priority, simple, popcount, drows, dcols, max_ro
     h, w = img.shape
     for _ in range(max_rounds):
         changed = 0
-        stuck = 0
         for r in range(1, h - 2):
             for c in range(1, w - 2):
                 if not (img[r, c] and img[r + 1, c] and img[r, c + 1] and img[r + 1, c + 1]):
@@ -133,11 +132,8 @@ def _remove_clusters(img, free, priority, simple, popcount, drows, dcols, max_ro
                             break
                 if fixed:
                     changed += 1
-                else:
-                    stuck += 1
         if changed == 0:
-            return stuck
-    return -1
+            return
 
 
 def remove_clusters(skeleton: np.ndarray, free: np.ndarray, priority: np.ndarray) -> np.ndarray:
