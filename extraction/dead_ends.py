@@ -5,8 +5,10 @@ corridor or room (the medial axis of a corridor's end lies a half-width from
 the end wall, whatever the bleeding); EVG-THIN's Zhang-Suen spurs and
 patrolling_sim's graphs reach further in. Each dead end moves up to ``steps``
 px along its bearing (the straight line from the route pixel ``back`` steps
-in to the tip), through free pixels that touch no other skeleton pixel, so
-the skeleton stays 1 px thin and its components do not change.
+in to the tip), through allowed pixels (the pipeline allows free pixels
+farther from obstacles than ``min_distance``, as the bleeding keeps the
+skeleton) that touch no other skeleton pixel, so the skeleton stays 1 px thin
+and its components do not change.
 """
 
 from __future__ import annotations
@@ -54,7 +56,7 @@ def extend_dead_ends(
     """Move every dead end up to ``steps`` px further out (see the module docstring).
 
     ``skeleton`` (full-map bool image of the routes) is edited in place; ``free``
-    is the free space (before bleeding). Returns a new Skeleton.
+    marks the pixels a dead end may move onto. Returns a new Skeleton.
     """
     if steps <= 0:
         return sk

@@ -256,7 +256,9 @@ def extract(source, config=None, **params) -> Extraction:
     if p.relocate_junctions:
         skel = relocate_junctions(skel, skeleton, free, dist)
     if p.dead_end_extension_m > 0:
-        skel = extend_dead_ends(skel, skeleton, free, int(round(p.dead_end_extension_m / res)))
+        # as far from obstacles as the bleeding keeps the skeleton
+        room = free & (dist > p.min_distance)
+        skel = extend_dead_ends(skel, skeleton, room, int(round(p.dead_end_extension_m / res)))
     skel = topology.split_loops(skel)
     if p.max_edge_length_m is not None:
         skel = topology.subdivide(skel, p.max_edge_length_m / res)

@@ -76,11 +76,23 @@ def test_junctions_stay_and_zero_steps_is_a_no_op():
     assert extend_dead_ends(sk, drawn(branches, free.shape), free, steps=0) is sk
 
 
-@pytest.mark.parametrize("extension_m, ends", [(0.0, [9, 110]), (0.1, [7, 112])])
-def test_extract_moves_the_corridor_ends_and_keeps_the_invariants(extension_m, ends):
+@pytest.mark.parametrize(
+    "min_distance, extension_m, ends",
+    [
+        (0, 0.0, [(9, 14), (52, 62), (110, 14)]),
+        (0, 0.1, [(7, 14), (52, 64), (112, 14)]),
+        # up to 10 px, but no closer to the end walls (cols 4, 115) than the bleeding
+        (0, 0.5, [(5, 14), (52, 72), (114, 14)]),
+        (2, 0.5, [(7, 14), (52, 72), (112, 14)]),
+    ],
+)
+def test_extract_moves_the_ends_and_keeps_the_invariants(min_distance, extension_m, ends):
     ex = extract(
-        t_junction_map(), resolution=0.05, spur_min_m=0.2, dead_end_extension_m=extension_m
+        t_junction_map(),
+        resolution=0.05,
+        spur_min_m=0.2,
+        min_distance=min_distance,
+        dead_end_extension_m=extension_m,
     )
     check_invariants(ex)
-    cols = sorted(int(v.col) for v in ex.graph.vertices if v.degree == 1 and v.row == 14)
-    assert cols == ends
+    assert sorted((int(v.col), int(v.row)) for v in ex.graph.vertices if v.degree == 1) == ends
