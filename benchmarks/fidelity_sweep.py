@@ -1,8 +1,9 @@
 """How configs/maps/{example,cumberland}.yaml were chosen: a grid over the main parameters.
 
 For each combination, extract the anchor map and compare with the graph
-patrolling_sim ships (extraction.compare); print the best combinations by the
-sum of vertex and edge recall among those within the vertex-count target.
+patrolling_sim ships (extraction.compare); print the best combinations among
+those within the vertex-count target (15 %), by the recall further below its
+target (vertices 75 %, edges 70 %), then by their sum.
 Each map keeps its config's greyscale classes (``CLASS_KEYS``: cumberland
 counts only its white strokes as free). Runs on two processes. Not a speed
 benchmark: a reproducible record.
@@ -37,10 +38,10 @@ CONFIGS = ROOT / "configs" / "maps"
 METHOD_MAPS = ["example", "cumberland"]
 CLASS_KEYS = ("negate", "occupied_thresh", "free_thresh", "min_unknown", "max_unknown")
 GRID = {
-    "min_distance": [0, 2, 4, 5, 6],
-    "speck_area_m2": [0.02, 1.0],
-    "spur_clearance_factor": [1.0, 1.5, 2.0],
-    "spur_min_m": [0.5, 1.0, 1.5],
+    "min_distance": [0, 2, 4, 5, 6, 7],
+    "speck_area_m2": [0.02, 0.5, 1.0],
+    "spur_clearance_factor": [1.0, 1.5],
+    "spur_min_m": [0.5, 1.0],
     "junction_merge_factor": [0.0, 0.7, 1.5],
     "thinning": ["ordered", "zhang-suen"],
     "relocate_junctions": [True, False],
@@ -72,8 +73,11 @@ def sweep_parameters(names: list[str]) -> None:
     with Pool(2) as pool:
         for name in names:
             results = pool.starmap(figures, [(name, params) for params in combos])
-            # within the count target first, then by the two recalls
-            results.sort(key=lambda r: (r[2] >= -0.15, r[0] + r[1], r[2]), reverse=True)
+            # within the count target first, then by the recall further below its target
+            results.sort(
+                key=lambda r: (r[2] >= -0.15, min(r[0] / 0.75, r[1] / 0.70), r[0] + r[1]),
+                reverse=True,
+            )
             print(f"{name}: best of {len(results)} combinations (classes: {class_params(name)})")
             for v, e, c, params in results[:5]:
                 print(f"  vertices {v:.0%} edges {e:.0%} count error {-c:.0%}  {params}")

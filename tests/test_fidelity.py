@@ -66,12 +66,20 @@ def test_vertex_count_within_15_percent(figures, name):
     assert figures[name].vertex_count_error <= 0.15
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="open (issue 2, item 2): vertex/edge recall on the method's maps is below the "
-    "75 % / 70 % targets; see the report for the figures",
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            "example",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="open (issue 2, item 2): example's edge recall is below the 70 % "
+                "target; see the report and docs/extraction.md",
+            ),
+        ),
+        "cumberland",
+    ],
 )
-@pytest.mark.parametrize("name", METHOD_MAPS)
 def test_vertices_and_edges_matched(figures, name):
     f = figures[name]
     assert f.vertex_recall >= 0.75

@@ -8,12 +8,12 @@
 # here (EVG-THIN's unknown band up to 254); with map_server's thresholds the floor
 # is all free and the graph follows the rooms instead (docs/extraction.md).
 # The other values were chosen by benchmarks/fidelity_sweep.py (best match with
-# the shipped graph).
+# the shipped graph); the figures hang on min_distance: 6 or 8 px match much less.
 description: patrolling_sim cumberland (white strokes as free space)
 min_unknown: 90
 max_unknown: 254
-speck_area_m2: 1.0
-min_distance: 5
+speck_area_m2: 0.5
+min_distance: 7
 spur_min_m: 1.0
 junction_merge_factor: 1.5
 dead_end_extension_m: 0.4
