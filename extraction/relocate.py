@@ -9,7 +9,8 @@ away from the junction (between ``near`` and ``far`` clearances out); the
 junction moves to the point nearest all those lines, and each branch's route
 is rejoined to it by a straight pixel line. A move is made only when it stays
 in free space, within ``max_shift`` clearances, and leaves the skeleton
-1 pixel thin (no 2x2 block) and touching nothing new.
+1 pixel thin (no 2x2 block) and touching nothing new. Where a branch is too
+short for that window, or the lines bend before it, a nearer window is tried.
 
 Where a corridor passes over a wide opening, the medial axis dips into the
 opening and one side of the corridor hangs from the junction down there (with
@@ -190,13 +191,16 @@ def relocate_junctions(
     far: float = 3.0,
     max_shift: float = 1.5,
     tolerance: float = 2.0,
+    fallback: tuple[float, float] | None = (0.3, 0.8),
 ) -> Skeleton:
     """Move junctions (degree >= 3) to where their branches' centre lines meet.
 
     ``skeleton`` (full-map bool image of the routes) is edited in place to
     follow the new routes. Distances ``near``, ``far`` and ``max_shift`` are
     in multiples of the junction's clearance; the lines must pass within
-    ``tolerance`` px of the meeting point.
+    ``tolerance`` px of the meeting point. Where those lines do not meet, or the
+    move is refused, the lines fitted ``fallback`` (near, far) clearances out are
+    tried (a branch shorter than ``near`` clearances, or bending within ``far``).
 
     Then a junction may take over a branch of a neighbour of degree >= 4 (see
     the module docstring).
@@ -209,13 +213,15 @@ def relocate_junctions(
         if any(r.branches[i].u == r.branches[i].v for i in mine):
             continue
         clear = r.clearance(vid)
-        fits = [_fit_branch(r.route_from(i, vid), clear, near, far) for i in mine]
-        if any(f is None for f in fits):
-            continue
-        met = _meeting_point([f.line for f in fits], tolerance)
-        q = r.target(vid, met[0], max_shift) if met else None
-        if q is not None:
-            r.move(vid, q, [(i, f, r.other_end(i, vid)) for i, f in zip(mine, fits, strict=True)])
+        for lo, hi in ((near, far), *([fallback] if fallback else [])):
+            fits = [_fit_branch(r.route_from(i, vid), clear, lo, hi) for i in mine]
+            if any(f is None for f in fits):
+                continue
+            met = _meeting_point([f.line for f in fits], tolerance)
+            q = r.target(vid, met[0], max_shift) if met else None
+            moved = [(i, f, r.other_end(i, vid)) for i, f in zip(mine, fits, strict=True)]
+            if q is not None and r.move(vid, q, moved):
+                break
     for vid in junctions:
         _take_over(r, vid, near, far, max_shift, tolerance)
     return r.result()
