@@ -165,3 +165,28 @@ def test_ids_stay_python_ints():
     g = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2).graph
     assert all(type(nb.id) is int for v in g.vertices for nb in v.neighbors)
     assert all(type(e.u) is int and type(e.v) is int for e in g.edges)
+
+
+def short_stem_skeleton() -> tuple[Skeleton, np.ndarray]:
+    """A corridor (row 10) whose junction sits at (20, 12), 2 px below it, on a stem
+    only 5 px long: too short for the lines fitted 1-3 clearances out."""
+    j = (20, 12)
+    positions = [j, (0, 10), (40, 10), (20, 17)]
+    branches = [
+        Branch(0, 1, route(j, (18, 10), (0, 10))),
+        Branch(0, 2, route(j, (22, 10), (40, 10))),
+        Branch(0, 3, route(j, (20, 17))),
+    ]
+    pixels = [np.array([p]) for p in positions]
+    return Skeleton(positions, branches, pixels), drawn(branches, (30, 41))
+
+
+@pytest.mark.parametrize("fallback, where", [((0.3, 0.8), (20, 10)), (None, (20, 12))])
+def test_a_short_branch_uses_the_nearer_lines(fallback, where):
+    sk, image = short_stem_skeleton()
+    dist = np.full(image.shape, 8.0, dtype=np.float32)
+    out = relocate_junctions(sk, image, np.ones(image.shape, bool), dist, fallback=fallback)
+    assert out.positions[0] == where
+    assert out.positions[1:] == sk.positions[1:]
+    assert_routes_join_their_vertices(out)
+    assert np.array_equal(image, drawn(out.branches, image.shape))
