@@ -3,7 +3,8 @@
 Every run builds ``TopoPatrol-v0`` with the same seeded start positions for
 every policy (``start="spread"``, seeded by the run's seed), so policies are
 compared from the same places. Rows are appended to ``results.csv`` as runs
-finish (an interrupted grid keeps what finished; ``resume=True`` skips it),
+finish, with their IGI curves in ``curves.jsonl`` (an interrupted grid keeps
+what finished; ``resume=True`` skips it),
 runs are spread over the CPU cores with the standard library's process pool,
 and at the end ``results.json`` (rows, curves, provenance), ``results.md``
 (tables with 95 % confidence intervals and lower bounds) and plots are written.
@@ -12,6 +13,7 @@ and at the end ``results.json`` (rows, curves, provenance), ``results.md``
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import sys
@@ -179,6 +181,24 @@ def _key_of_row(r: dict) -> tuple:
     return tuple(r[k] for k in KEY_COLUMNS)
 
 
+def _read_curves(path: Path, keys: set[tuple]) -> dict[tuple, list]:
+    """The IGI curves of ``keys`` kept in ``curves.jsonl`` (one run a line; a line cut
+    short by an interrupted run is skipped)."""
+    curves: dict[tuple, list] = {}
+    if not path.is_file():
+        return curves
+    for line in path.read_text().splitlines():
+        try:
+            record = json.loads(line)
+            key = tuple(record["key"])
+            curve = record["igi"]
+        except (ValueError, KeyError, TypeError):
+            continue
+        if key in keys:
+            curves[key] = curve
+    return curves
+
+
 def evaluate(
     maps: Iterable[str],
     teams: Iterable[int],
@@ -226,10 +246,14 @@ def evaluate(
     done = {_key_of_row(r) for r in rows}
     todo = [j for j in jobs if j.key() not in done]
     curves: dict[tuple, list] = {}
-    writer_file = None
+    writer_file = curves_file = None
     if csv_path is not None:
+        curves_path = out / "curves.jsonl"
+        if resume:
+            curves = _read_curves(curves_path, done)
         new = not csv_path.exists() or csv_path.stat().st_size == 0
         writer_file = csv_path.open("a", newline="")
+        curves_file = curves_path.open("a" if resume else "w")
         writer = csv.DictWriter(writer_file, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         if new:
             writer.writeheader()
@@ -237,16 +261,22 @@ def evaluate(
     bar = _progress(len(todo), progress)
     try:
         for row in _run_all(todo, workers):
-            curves[_key_of_row(row)] = row.pop("curve")
+            key = _key_of_row(row)
+            curves[key] = row.pop("curve")
             rows.append(row)
             if writer_file is not None:
                 writer.writerow(row)
                 writer_file.flush()
+                curves_file.write(
+                    json.dumps({"key": list(key), "igi": curves[key]}, default=float) + "\n"
+                )
+                curves_file.flush()
             bar.update(1)
     finally:
         bar.close()
-        if writer_file is not None:
-            writer_file.close()
+        for f in (writer_file, curves_file):
+            if f is not None:
+                f.close()
     rows.sort(
         key=lambda r: (
             maps.index(r["map"]) if r["map"] in maps else 0,

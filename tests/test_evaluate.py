@@ -99,6 +99,23 @@ def test_resume_skips_finished_rows(tmp_path):
     after = read_csv(tmp_path / "results.csv")
     assert len(rows) == 3 and len(after) == 3
     assert after[:2] == before  # the finished rows are kept as they were
+    # the finished rows' IGI curves are kept too (results.json and the plots use them)
+    curves = json.loads((tmp_path / "results.json").read_text())["curves"]
+    assert sorted(c["seed"] for c in curves) == [0, 1, 2]
+    assert all(len(c["igi"]) > 0 for c in curves)
+    # a resume with nothing left to run keeps all three
+    evaluate(
+        ["lab"],
+        [1],
+        ["RAND"],
+        seeds=3,
+        horizon=60,
+        out_dir=tmp_path,
+        resume=True,
+        workers=1,
+        progress=False,
+    )
+    assert len(json.loads((tmp_path / "results.json").read_text())["curves"]) == 3
 
 
 def test_mean_ci():
