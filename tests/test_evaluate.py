@@ -79,23 +79,16 @@ def test_grid_rows_and_reports(tmp_path):
 
 
 def test_resume_skips_finished_rows(tmp_path):
-    evaluate(
-        ["lab"], [1], ["RAND"], seeds=2, horizon=60, out_dir=tmp_path, workers=1, progress=False
-    )
+    def run(seeds: int, **kw) -> list[dict]:
+        return evaluate(
+            ["lab"], [1], ["RAND"], seeds=seeds, horizon=60, out_dir=tmp_path, progress=False, **kw
+        )
+
+    run(2, workers=1)
     before = read_csv(tmp_path / "results.csv")
     with pytest.raises(ValueError, match="resume"):
-        evaluate(["lab"], [1], ["RAND"], seeds=3, horizon=60, out_dir=tmp_path, progress=False)
-    rows = evaluate(
-        ["lab"],
-        [1],
-        ["RAND"],
-        seeds=3,
-        horizon=60,
-        out_dir=tmp_path,
-        resume=True,
-        workers=1,
-        progress=False,
-    )
+        run(3)
+    rows = run(3, resume=True, workers=1)
     after = read_csv(tmp_path / "results.csv")
     assert len(rows) == 3 and len(after) == 3
     assert after[:2] == before  # the finished rows are kept as they were
@@ -104,17 +97,7 @@ def test_resume_skips_finished_rows(tmp_path):
     assert sorted(c["seed"] for c in curves) == [0, 1, 2]
     assert all(len(c["igi"]) > 0 for c in curves)
     # a resume with nothing left to run keeps all three
-    evaluate(
-        ["lab"],
-        [1],
-        ["RAND"],
-        seeds=3,
-        horizon=60,
-        out_dir=tmp_path,
-        resume=True,
-        workers=1,
-        progress=False,
-    )
+    run(3, resume=True, workers=1)
     assert len(json.loads((tmp_path / "results.json").read_text())["curves"]) == 3
 
 
