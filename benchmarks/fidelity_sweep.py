@@ -10,6 +10,7 @@ benchmark: a reproducible record.
 
     python benchmarks/fidelity_sweep.py [example cumberland]
     python benchmarks/fidelity_sweep.py --relocation   # the relocation's constants
+    python benchmarks/fidelity_sweep.py --bleeding     # each config, min_distance 0-8
 
 ``--relocation`` keeps each map's config and varies the constants of
 ``extraction.relocate.relocate_junctions`` (in multiples of the junction's
@@ -100,9 +101,24 @@ def sweep_relocation() -> None:
         pipeline.relocate_junctions = relocate_junctions
 
 
+def sweep_bleeding() -> None:
+    """Each map's config with only ``min_distance`` changed: how much hangs on it."""
+    print("min_distance", " ".join(f"{n} (v/e/count)" for n in METHOD_MAPS))
+    for md in range(9):
+        cells = []
+        for name in METHOD_MAPS:
+            ref = load_graph(ANCHORS / name / f"{name}.graph")
+            ex = extract(ANCHORS / name / f"{name}.yaml", CONFIGS / f"{name}.yaml", min_distance=md)
+            f = compare(ex.graph, ref)
+            cells.append(f"{f.vertex_recall:.0%}/{f.edge_recall:.0%}/{f.vertex_count_error:.0%}")
+        print(md, *cells, flush=True)
+
+
 if __name__ == "__main__":
     args = sys.argv[1:]
     if args == ["--relocation"]:
         sweep_relocation()
+    elif args == ["--bleeding"]:
+        sweep_bleeding()
     else:
         sweep_parameters(args or METHOD_MAPS)
