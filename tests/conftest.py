@@ -19,6 +19,17 @@ ANCHOR_MAP_NAMES = (
 )
 
 
+def anchor_graph(name: str) -> Path:
+    """The graph patrolling_sim ships for anchor map ``name``."""
+    return ANCHORS_DIR / "maps" / name / f"{name}.graph"
+
+
+# For tests that build their cases from anchor paths at collection time.
+needs_anchors = pytest.mark.skipif(
+    not (ANCHORS_DIR / "maps").is_dir(), reason="patrolling_sim anchors missing"
+)
+
+
 @pytest.fixture(scope="session")
 def anchors_dir() -> Path:
     """patrolling_sim's anchor copy (maps/, MSP/, params/); skips when it is missing."""

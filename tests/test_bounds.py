@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ANCHORS_DIR, REPORT
+from conftest import ANCHORS_DIR, REPORT, anchor_graph, needs_anchors
 from graphs import cycle_graph
 from graphs import four_vertex_line as line_graph
 from hypothesis import given, settings
@@ -27,10 +27,9 @@ from agents.tsp import HELD_KARP_MAX, all_pairs, optimal_tour_length, tour_cost,
 from topo_gym.env import TopoPatrolEnv
 
 ANCHORS = ANCHORS_DIR
-GRID = ANCHORS / "maps" / "grid" / "grid.graph"
-EXAMPLE = ANCHORS / "maps" / "example" / "example.graph"
-ONE_R5 = ANCHORS / "maps" / "1r5" / "1r5.graph"
-needs_anchors = pytest.mark.skipif(not GRID.is_file(), reason="patrolling_sim anchors missing")
+GRID = anchor_graph("grid")
+EXAMPLE = anchor_graph("example")
+ONE_R5 = anchor_graph("1r5")
 
 
 def layout_of(graph_or_path):

@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import pickle
 import warnings
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from conftest import ANCHOR_MAP_NAMES
+from conftest import ANCHOR_MAP_NAMES, anchor_graph
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -31,10 +30,6 @@ def make(map_arg=None, **kwargs) -> gym.Env:
         if map_arg is not None:
             kwargs["map"] = map_arg
         return gym.make(ENV_ID, **kwargs)
-
-
-def graph_path(anchors_dir: Path, name: str) -> Path:
-    return anchors_dir / "maps" / name / f"{name}.graph"
 
 
 def legal_action(info: dict, rng: np.random.Generator) -> int:
@@ -90,7 +85,7 @@ def test_checkers_default_map(n_agents):
 @pytest.mark.parametrize("n_agents", TEAM_SIZES)
 @pytest.mark.parametrize("name", ANCHOR_MAP_NAMES)
 def test_checkers_anchor_graphs(anchors_dir, name, n_agents):
-    path = graph_path(anchors_dir, name)
+    path = anchor_graph(name)
     if name == "move_base_arena":
         with pytest.warns(UserWarning, match=REDERIVED):
             env = gym.make(ENV_ID, map=path, n_agents=n_agents)
@@ -138,7 +133,7 @@ def test_same_seed_same_rollout(start, n_agents):
 
 
 def test_same_seed_same_rollout_anchor(anchors_dir):
-    kwargs = dict(map=graph_path(anchors_dir, "cumberland"), n_agents=3, observation="global")
+    kwargs = dict(map=anchor_graph("cumberland"), n_agents=3, observation="global")
     np.testing.assert_equal(rollout(make(**kwargs), 3), rollout(make(**kwargs), 3))
 
 
@@ -279,7 +274,7 @@ def test_action_masks_returns_a_copy():
 
 @pytest.mark.parametrize("name", [None, *ANCHOR_MAP_NAMES])
 def test_observation_in_space_every_step(anchors_dir, name):
-    map_arg = None if name is None else graph_path(anchors_dir, name)
+    map_arg = None if name is None else anchor_graph(name)
     env = make(map_arg, n_agents=3, observation="global", horizon=300.0)
     space = env.observation_space
     rng = np.random.default_rng(2)
@@ -347,7 +342,7 @@ def test_render_rgb_array(map_arg):
 
 
 def test_render_anchor_graph_rgb(anchors_dir):
-    env = make(graph_path(anchors_dir, "grid"), n_agents=3, render_mode="rgb_array")
+    env = make(anchor_graph("grid"), n_agents=3, render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3

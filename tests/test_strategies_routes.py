@@ -11,7 +11,7 @@ from collections import deque
 
 import numpy as np
 import pytest
-from conftest import ANCHORS_DIR
+from conftest import ANCHORS_DIR, anchor_graph, needs_anchors
 from graphs import cycle_graph, polygon_graph, route
 from graphs import four_vertex_line as line_graph
 from hypothesis import given, settings
@@ -42,11 +42,10 @@ from topo_gym.env import TopoPatrolEnv
 from topo_gym.layout import Layout
 
 ANCHORS = ANCHORS_DIR
-GRID = ANCHORS / "maps" / "grid" / "grid.graph"
-EXAMPLE = ANCHORS / "maps" / "example" / "example.graph"
-CUMBERLAND = ANCHORS / "maps" / "cumberland" / "cumberland.graph"
-ONE_R5 = ANCHORS / "maps" / "1r5" / "1r5.graph"
-needs_anchors = pytest.mark.skipif(not GRID.is_file(), reason="patrolling_sim anchors missing")
+GRID = anchor_graph("grid")
+EXAMPLE = anchor_graph("example")
+CUMBERLAND = anchor_graph("cumberland")
+ONE_R5 = anchor_graph("1r5")
 
 
 # ---- hand-drawn graphs ----------------------------------------------------------------
@@ -286,7 +285,7 @@ def test_msp_route_files_grid_and_1r5_load():
 @needs_anchors
 @pytest.mark.parametrize("name", ["example", "cumberland"])
 def test_msp_route_files_of_example_and_cumberland_are_refused(name):
-    layout = make_env(str(ANCHORS / "maps" / name / f"{name}.graph")).unwrapped.layout
+    layout = make_env(str(anchor_graph(name))).unwrapped.layout
     files = sorted((ANCHORS / "MSP" / name).glob(f"{name}_*_*"))
     assert files
     problems = ("length header", "out of range", "not neighbours", "does not return")
@@ -295,7 +294,7 @@ def test_msp_route_files_of_example_and_cumberland_are_refused(name):
             load_msp_route(f, layout)
         assert str(f) in str(err.value)
         assert any(p in str(err.value) for p in problems)
-    env = make_env(str(ANCHORS / "maps" / name / f"{name}.graph"), n_agents=2)
+    env = make_env(str(anchor_graph(name)), n_agents=2)
     env.reset(seed=0)
     with pytest.raises(ValueError, match=f"{name}_2_0"):
         MultilevelSubgraph(route_dir=ANCHORS / "MSP" / name).reset(env, 0)
