@@ -108,6 +108,11 @@ def test_mean_ci():
     assert t975(1) == 12.706 and t975(100) == 1.96
 
 
+def quick_run(out, *args: str) -> list[str]:
+    """topo-eval argv: one seed, a 30 s horizon, no progress bar, into ``out``."""
+    return [*args, "--seeds", "1", "--horizon", "30", "--no-progress", "-o", str(out)]
+
+
 @pytest.mark.parametrize(
     ("args", "words"),
     [
@@ -119,7 +124,7 @@ def test_mean_ci():
 )
 def test_cli_bad_input_one_line_exit_2(tmp_path, capfd, args, words):
     out = tmp_path / "run"
-    code = eval_main([*args, "--seeds", "1", "--horizon", "30", "--no-progress", "-o", str(out)])
+    code = eval_main(quick_run(out, *args))
     err = capfd.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and words in err
@@ -128,46 +133,10 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capfd, args, words):
 
 def test_cli_bad_input_keeps_finished_rows(tmp_path, capfd):
     out = tmp_path / "run"
-    assert (
-        eval_main(
-            [
-                "--maps",
-                "lab",
-                "--agents",
-                "1",
-                "--policies",
-                "RAND",
-                "--seeds",
-                "1",
-                "--horizon",
-                "30",
-                "--no-progress",
-                "-o",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    grid = ["--maps", "lab", "--agents", "1", "--policies", "RAND"]
+    assert eval_main(quick_run(out, *grid)) == 0
     before = (out / "results.csv").read_text()
-    code = eval_main(
-        [
-            "--maps",
-            "lab",
-            "--agents",
-            "1",
-            "--policies",
-            "RAND",
-            "NOPE",
-            "--seeds",
-            "1",
-            "--horizon",
-            "30",
-            "--no-progress",
-            "--resume",
-            "-o",
-            str(out),
-        ]
-    )
+    code = eval_main(quick_run(out, *grid, "NOPE", "--resume"))
     assert code == 2 and "unknown policy" in capfd.readouterr().err
     assert (out / "results.csv").read_text() == before
 
