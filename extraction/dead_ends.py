@@ -5,10 +5,10 @@ corridor or room (the medial axis of a corridor's end lies a half-width from
 the end wall, whatever the bleeding); EVG-THIN's Zhang-Suen spurs and
 patrolling_sim's graphs reach further in. Each dead end moves up to ``steps``
 px along its bearing (the straight line from the route pixel ``back`` steps
-in to the tip), through allowed pixels (the pipeline allows free pixels
-farther from obstacles than ``min_distance``, as the bleeding keeps the
-skeleton) that touch no other skeleton pixel, so the skeleton stays 1 px thin
-and its components do not change.
+in to the tip), through allowed pixels (the pipeline allows the region the
+skeleton was thinned in: free pixels farther from obstacles than
+``min_distance``) that touch no other skeleton pixel, so the skeleton stays
+1 px thin and its components do not change.
 """
 
 from __future__ import annotations

@@ -256,8 +256,8 @@ def extract(source, config=None, **params) -> Extraction:
     if p.relocate_junctions:
         skel = relocate_junctions(skel, skeleton, free, dist)
     if p.dead_end_extension_m > 0:
-        # as far from obstacles as the bleeding keeps the skeleton
-        room = free & (dist > p.min_distance)
+        # within the (bled) region the skeleton was thinned in
+        room = sk_stage.uncrop(region.mask, region, free.shape)
         skel = extend_dead_ends(skel, skeleton, room, int(round(p.dead_end_extension_m / res)))
     skel = topology.split_loops(skel)
     if p.max_edge_length_m is not None:
