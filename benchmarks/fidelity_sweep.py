@@ -56,6 +56,13 @@ RELOCATION_GRID = {
 }
 
 
+@functools.cache
+def reference(name: str):
+    """The graph patrolling_sim ships for ``name`` (read once per process)."""
+    return load_graph(ANCHORS / name / f"{name}.graph")
+
+
+@functools.cache
 def class_params(name: str) -> dict:
     """The greyscale classes a map's config sets (kept fixed by the sweep)."""
     config = read_mapping(CONFIGS / f"{name}.yaml")
@@ -63,9 +70,8 @@ def class_params(name: str) -> dict:
 
 
 def figures(name: str, params: dict) -> tuple[float, float, float, dict]:
-    ref = load_graph(ANCHORS / name / f"{name}.graph")
     graph = extract(ANCHORS / name / f"{name}.yaml", **class_params(name), **params).graph
-    f = compare(graph, ref)
+    f = compare(graph, reference(name))
     return f.vertex_recall, f.edge_recall, -f.vertex_count_error, params
 
 
@@ -85,18 +91,17 @@ def sweep_parameters(names: list[str]) -> None:
 
 
 def sweep_relocation() -> None:
-    refs = {name: load_graph(ANCHORS / name / f"{name}.graph") for name in METHOD_MAPS}
     print(" ".join(RELOCATION_GRID), " ".join(f"{n} (v/e)" for n in METHOD_MAPS))
     try:
         for values in itertools.product(*RELOCATION_GRID.values()):
             constants = dict(zip(RELOCATION_GRID, values, strict=True))
             pipeline.relocate_junctions = functools.partial(relocate_junctions, **constants)
-            figures = []
-            for name, ref in refs.items():
+            cells = []
+            for name in METHOD_MAPS:
                 ex = extract(ANCHORS / name / f"{name}.yaml", CONFIGS / f"{name}.yaml")
-                f = compare(ex.graph, ref)
-                figures.append(f"{f.vertex_recall:.0%}/{f.edge_recall:.0%}")
-            print(*values, *figures, flush=True)
+                f = compare(ex.graph, reference(name))
+                cells.append(f"{f.vertex_recall:.0%}/{f.edge_recall:.0%}")
+            print(*values, *cells, flush=True)
     finally:
         pipeline.relocate_junctions = relocate_junctions
 
@@ -107,9 +112,8 @@ def sweep_bleeding() -> None:
     for md in range(9):
         cells = []
         for name in METHOD_MAPS:
-            ref = load_graph(ANCHORS / name / f"{name}.graph")
             ex = extract(ANCHORS / name / f"{name}.yaml", CONFIGS / f"{name}.yaml", min_distance=md)
-            f = compare(ex.graph, ref)
+            f = compare(ex.graph, reference(name))
             cells.append(f"{f.vertex_recall:.0%}/{f.edge_recall:.0%}/{f.vertex_count_error:.0%}")
         print(md, *cells, flush=True)
 
