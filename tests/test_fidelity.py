@@ -108,13 +108,13 @@ def test_report_shipped_cycles_round_no_obstacle(extractions):
     assert counts["example"] == 0 and counts["cumberland"] == 0
 
 
-def test_report_shipped_weights_are_straight_lines(anchors_dir):
+def test_report_shipped_weights_are_straight_lines(extractions):
     """Most shipped edges of the method's maps cost exactly the Chebyshev distance of
     their ends (a straight digital line), which ours, following a thinned curve between
     ends up to 1 m away, meet only within a few pixels."""
     straight = total = 0
     for name in METHOD_MAPS:
-        ref = load_graph(anchors_dir / "maps" / name / f"{name}.graph")
+        ref = extractions[name][1]
         pos = ref.positions_px()
         for e in ref.edges:
             straight += e.weight_px == int(np.abs(pos[e.u] - pos[e.v]).max())
@@ -126,13 +126,13 @@ def test_report_shipped_weights_are_straight_lines(anchors_dir):
     assert straight > total / 2
 
 
-def test_cumberland_graph_was_drawn_on_the_white_strokes(anchors_dir):
+def test_cumberland_graph_was_drawn_on_the_white_strokes(anchors_dir, extractions):
     """Why configs/maps/cumberland.yaml counts only white (255) as free: the shipped
     graph's vertices lie on the white strokes painted over the grey (254) floor, and
     with map_server's classes (all the floor free) three of its cycles go round
     nothing."""
     folder = anchors_dir / "maps" / "cumberland"
-    ref = load_graph(folder / "cumberland.graph")
+    ref = extractions["cumberland"][1]
     image = cv2.imread(str(folder / "cumberland.pgm"), cv2.IMREAD_UNCHANGED)
     white = image == 255
     cols, rows = ref.positions_px().astype(int).T
