@@ -37,3 +37,11 @@ def polygon_graph(points):
 def cycle_graph():
     """5-cycle with weights 20, 30, 30, 50, 30 px: one lap = 160 px = 16 s."""
     return polygon_graph([(10, 10), (30, 10), (60, 10), (60, 40), (10, 40)])
+
+
+def drawn(branches, shape: tuple[int, int]) -> np.ndarray:
+    """The skeleton image of ``branches``' routes (extraction.topology.Branch)."""
+    image = np.zeros(shape, dtype=bool)
+    for b in branches:
+        image[b.path[:, 1], b.path[:, 0]] = True
+    return image

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from graphs import route
+from graphs import drawn, route
 from test_invariants import check_invariants
-from test_relocate import drawn, t_junction_map
+from test_relocate import t_junction_map
 
 from extraction import extract
 from extraction.dead_ends import extend_dead_ends

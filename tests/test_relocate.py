@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from graphs import route
+from graphs import drawn, route
 from test_invariants import check_invariants
 
 from extraction import extract
@@ -49,14 +49,6 @@ def test_symmetric_crossing_stays_where_it_is():
     for relocate in (True, False):
         g = extract(img, resolution=0.05, spur_min_m=0.2, relocate_junctions=relocate).graph
         assert junctions(g) == [(30, 30, 4)]
-
-
-def drawn(branches: list[Branch], shape: tuple[int, int]) -> np.ndarray:
-    """The skeleton image of ``branches``' routes."""
-    image = np.zeros(shape, dtype=bool)
-    for b in branches:
-        image[b.path[:, 1], b.path[:, 0]] = True
-    return image
 
 
 def assert_routes_join_their_vertices(sk: Skeleton) -> None:
