@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -63,7 +64,7 @@ def run(argv: list[str] | None = None) -> str:
     """Run the command; returns its one-line summary. Raises ValueError on bad input."""
     from .bundled import resolve_map
     from .graph_io import SUPPORTED_SUFFIXES, save_graph
-    from .pipeline import extract
+    from .pipeline import extract, make_params
     from .render import overlay, write_png
 
     args = build_parser().parse_args(argv)
@@ -77,8 +78,11 @@ def run(argv: list[str] | None = None) -> str:
             raise ValueError(f"{out}: output folder {out.parent} does not exist")
     overrides = _parse_set(args.set)
     if args.resolution is not None:
+        if not (math.isfinite(args.resolution) and args.resolution > 0):
+            raise ValueError(f"--resolution must be a number > 0 (m/px), got {args.resolution}")
         overrides["resolution"] = args.resolution
-    ex = extract(resolve_map(args.map), args.config, **overrides)
+    params = make_params(args.config, overrides_label="--set", **overrides)
+    ex = extract(resolve_map(args.map), params)
     picture = overlay(ex.grid.classes, ex.graph, ex.skeleton) if args.png else None
     # Everything is computed before anything is written; each write is atomic.
     save_graph(ex.graph, args.output)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import struct
 from dataclasses import dataclass
@@ -203,14 +204,18 @@ def _check_pixels(shape: tuple[int, ...], source: str) -> None:
         )
 
 
+def _finite_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _number(doc: dict, key: str, path: Path, default=None) -> float:
     if key not in doc:
         if default is None:
             raise MapLoadError(f"{path}: missing required field '{key}'")
         return default
     value = doc[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise MapLoadError(f"{path}: field '{key}' must be a number, got {value!r}")
+    if not _finite_number(value):
+        raise MapLoadError(f"{path}: field '{key}' must be a finite number, got {value!r}")
     return float(value)
 
 
@@ -239,7 +244,7 @@ def read_map_yaml(path: str | os.PathLike, image: str | None = None) -> tuple[Pa
     if (
         not isinstance(origin, (list, tuple))
         or len(origin) < 2
-        or not all(isinstance(o, (int, float)) and not isinstance(o, bool) for o in origin[:2])
+        or not all(_finite_number(o) for o in origin[:2])
     ):
         raise MapLoadError(f"{path}: field 'origin' must be a list [x, y, yaw], got {origin!r}")
     negate = doc.get("negate", 0)
@@ -321,9 +326,13 @@ def load_map(
         if value is not None:
             meta[key] = value
     if origin is not None:
+        if len(origin) < 2 or not all(_finite_number(o) for o in origin[:2]):
+            raise MapLoadError(f"{label}: origin must be [x, y] finite numbers, got {origin!r}")
         meta["origin"] = (float(origin[0]), float(origin[1]))
-    if not float(meta["resolution"]) > 0:
-        raise MapLoadError(f"{label}: resolution must be > 0, got {meta['resolution']}")
+    if not (_finite_number(meta["resolution"]) and meta["resolution"] > 0):
+        raise MapLoadError(
+            f"{label}: resolution must be a finite number > 0, got {meta['resolution']}"
+        )
     if grey is not None:
         try:
             classes = classify(

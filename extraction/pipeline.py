@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
@@ -83,8 +85,12 @@ def _unknown_key(key: str, where: str) -> ValueError:
     )
 
 
-def make_params(config=None, **overrides) -> Params:
-    """Params from a YAML path or dict, then keyword overrides; checks names and values."""
+def make_params(config=None, *, overrides_label: str = "extract()", **overrides) -> Params:
+    """Params from a YAML path or dict, then keyword overrides; checks names and values.
+
+    An error names where the bad value came from: the config file (or
+    "parameters" for a dict) or ``overrides_label`` (the CLI passes "--set").
+    """
     values: dict = {}
     where = "parameters"
     if config is not None:
@@ -105,23 +111,25 @@ def make_params(config=None, **overrides) -> Params:
             raise _unknown_key(key, where)
     for key in overrides:
         if key not in Params.names():
-            raise _unknown_key(key, "extract()")
+            raise _unknown_key(key, overrides_label)
     values.update(overrides)
     params = Params(**values)
-    _check(params, where)
+    _check(params, lambda name: overrides_label if name in overrides else where)
     return params
 
 
-def _check(p: Params, where: str) -> None:
+def _check(p: Params, source: Callable[[str], str]) -> None:
+    """Check every value; ``source(name)`` says where the value of ``name`` came from."""
+
     def number(name: str, positive: bool = False, allow_none: bool = False) -> None:
         value = getattr(p, name)
         if value is None and allow_none:
             return
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"{where}: '{name}' must be a number, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+            raise ValueError(f"{source(name)}: '{name}' must be a number, got {value!r}")
         if value < 0 or (positive and value == 0):
             raise ValueError(
-                f"{where}: '{name}' must be {'> 0' if positive else '>= 0'}, got {value}"
+                f"{source(name)}: '{name}' must be {'> 0' if positive else '>= 0'}, got {value}"
             )
 
     for name in (
@@ -137,27 +145,38 @@ def _check(p: Params, where: str) -> None:
     number("max_distance", positive=True, allow_none=True)
     number("max_edge_length_m", positive=True, allow_none=True)
     number("resolution", positive=True, allow_none=True)
+    if p.resolution is not None and not math.isfinite(p.resolution):
+        raise ValueError(f"{source('resolution')}: 'resolution' must be finite, got {p.resolution}")
     if not isinstance(p.direction_lookahead, int) or p.direction_lookahead < 1:
-        raise ValueError(f"{where}: 'direction_lookahead' must be an integer >= 1")
+        raise ValueError(
+            f"{source('direction_lookahead')}: 'direction_lookahead' must be an integer >= 1"
+        )
     for name in ("pruning", "robot_close", "relocate_junctions"):
         if not isinstance(getattr(p, name), bool):
-            raise ValueError(f"{where}: '{name}' must be true or false, got {getattr(p, name)!r}")
+            raise ValueError(
+                f"{source(name)}: '{name}' must be true or false, got {getattr(p, name)!r}"
+            )
     if p.thinning not in ("ordered", "zhang-suen"):
-        raise ValueError(f"{where}: 'thinning' must be ordered or zhang-suen, got {p.thinning!r}")
+        raise ValueError(
+            f"{source('thinning')}: 'thinning' must be ordered or zhang-suen, got {p.thinning!r}"
+        )
     if p.keep not in KEEP_CHOICES:
         raise ValueError(
-            f"{where}: 'keep' must be one of {', '.join(KEEP_CHOICES)}, got {p.keep!r}"
+            f"{source('keep')}: 'keep' must be one of {', '.join(KEEP_CHOICES)}, got {p.keep!r}"
         )
     for name in ("robot_loc", "origin"):
         value = getattr(p, name)
         if value is not None and (
             not isinstance(value, (list, tuple))
             or len(value) < 2
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value[:2])
+            or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in value[:2]
+            )
         ):
-            raise ValueError(f"{where}: '{name}' must be [x, y] in metres, got {value!r}")
+            raise ValueError(f"{source(name)}: '{name}' must be [x, y] in metres, got {value!r}")
     if p.keep == "robot" and p.robot_loc is None:
-        raise ValueError(f"{where}: keep: robot needs robot_loc: [x, y]")
+        raise ValueError(f"{source('keep')}: keep: robot needs robot_loc: [x, y]")
 
 
 @dataclass

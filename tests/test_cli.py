@@ -214,6 +214,20 @@ def _setup_bad(kind: str, tmp: Path) -> tuple[list, str]:
         return [room, "--resolution", "fine"], "resolution"
     if kind == "unknown_option":
         return [room, "--frobnicate"], "frobnicate"
+    if kind == "yaml_infinite_resolution":
+        (tmp / "m.yaml").write_text("image: room.pgm\nresolution: .inf\n")
+        return [tmp / "m.yaml"], "m.yaml: field 'resolution' must be a finite number"
+    if kind == "yaml_nan_origin":
+        (tmp / "m.yaml").write_text("image: room.pgm\nresolution: 0.05\norigin: [.nan, 0, 0]\n")
+        return [tmp / "m.yaml"], "m.yaml: field 'origin'"
+    if kind == "nan_resolution":
+        return [room, "--resolution", "nan"], "--resolution must be a number > 0"
+    if kind == "bad_set_beside_config":
+        (tmp / "p.yaml").write_text("min_distance: 2\n")
+        return [room, "--config", tmp / "p.yaml", "--set", "spur_min_m=-1"], "--set: 'spur_min_m'"
+    if kind == "bad_config_value":
+        (tmp / "p.yaml").write_text("spur_min_m: -1\n")
+        return [room, "--config", tmp / "p.yaml", "--set", "min_distance=2"], "p.yaml: 'spur_min_m'"
     raise AssertionError(kind)
 
 
@@ -242,6 +256,11 @@ BAD_CASES = [
     "bad_resolution",
     "bad_resolution_text",
     "unknown_option",
+    "yaml_infinite_resolution",
+    "yaml_nan_origin",
+    "nan_resolution",
+    "bad_set_beside_config",
+    "bad_config_value",
 ]
 
 

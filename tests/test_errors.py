@@ -112,6 +112,9 @@ def test_yaml_without_image(tmp_path):
     [
         ("resolution: fine\n", "resolution"),
         ("resolution: -0.05\n", "resolution"),
+        ("resolution: .inf\n", "resolution"),
+        ("resolution: 0.05\norigin: [.nan, 0, 0]\n", "origin"),
+        ("resolution: 0.05\noccupied_thresh: .nan\n", "occupied_thresh"),
         ("resolution: 0.05\norigin: 3\n", "origin"),
         ("resolution: 0.05\nnegate: 2\n", "negate"),
         ("resolution: 0.05\nmode: colour\n", "mode"),
@@ -182,12 +185,27 @@ def test_missing_config_file(tmp_path, free_map):
         ({"pruning": "yes"}, ("pruning", "true or false")),
         ({"relocate_junctions": 1}, ("relocate_junctions", "true or false")),
         ({"dead_end_extension_m": -0.1}, ("dead_end_extension_m", ">= 0")),
+        ({"min_distance": float("nan")}, ("min_distance", "number")),
+        ({"robot_loc": [float("inf"), 0.0]}, ("robot_loc",)),
+        ({"origin": [float("nan"), 0.0]}, ("origin",)),
+        ({"resolution": float("inf")}, ("resolution", "finite")),
     ],
 )
 def test_bad_parameter_values(free_map, params, words):
     raises(free_map, *words, **params)
     with pytest.raises(ValueError):
         make_params(params)
+
+
+def test_a_bad_value_is_blamed_on_where_it_came_from(tmp_path):
+    cfg = write_yaml(tmp_path / "params.yaml", "spur_min_m: -1\nmin_distance: 2\n")
+    with pytest.raises(ValueError, match=r"params\.yaml: 'spur_min_m'"):
+        make_params(cfg, min_distance=3)
+    good = write_yaml(tmp_path / "good.yaml", "min_distance: 2\n")
+    with pytest.raises(ValueError, match=r"^extract\(\): 'spur_min_m'"):
+        make_params(good, spur_min_m=-1)
+    with pytest.raises(ValueError, match=r"^--set: 'spur_min_m'"):
+        make_params(good, overrides_label="--set", spur_min_m=-1)
 
 
 # ---- no free space ------------------------------------------------------------------------------
