@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import struct
 from dataclasses import dataclass
@@ -204,8 +205,13 @@ def _check_pixels(shape: tuple[int, ...], source: str) -> None:
         )
 
 
-def _finite_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+def finite_number(value) -> bool:
+    """True for a real number (not a bool) that is neither NaN nor infinite."""
+    return (
+        isinstance(value, numbers.Real)
+        and not isinstance(value, (bool, np.bool_))
+        and math.isfinite(value)
+    )
 
 
 def _number(doc: dict, key: str, path: Path, default=None) -> float:
@@ -214,7 +220,7 @@ def _number(doc: dict, key: str, path: Path, default=None) -> float:
             raise MapLoadError(f"{path}: missing required field '{key}'")
         return default
     value = doc[key]
-    if not _finite_number(value):
+    if not finite_number(value):
         raise MapLoadError(f"{path}: field '{key}' must be a finite number, got {value!r}")
     return float(value)
 
@@ -244,7 +250,7 @@ def read_map_yaml(path: str | os.PathLike, image: str | None = None) -> tuple[Pa
     if (
         not isinstance(origin, (list, tuple))
         or len(origin) < 2
-        or not all(_finite_number(o) for o in origin[:2])
+        or not all(finite_number(o) for o in origin[:2])
     ):
         raise MapLoadError(f"{path}: field 'origin' must be a list [x, y, yaw], got {origin!r}")
     negate = doc.get("negate", 0)
@@ -326,10 +332,14 @@ def load_map(
         if value is not None:
             meta[key] = value
     if origin is not None:
-        if len(origin) < 2 or not all(_finite_number(o) for o in origin[:2]):
+        if (
+            not isinstance(origin, (list, tuple, np.ndarray))
+            or len(origin) < 2
+            or not all(finite_number(o) for o in origin[:2])
+        ):
             raise MapLoadError(f"{label}: origin must be [x, y] finite numbers, got {origin!r}")
         meta["origin"] = (float(origin[0]), float(origin[1]))
-    if not (_finite_number(meta["resolution"]) and meta["resolution"] > 0):
+    if not (finite_number(meta["resolution"]) and meta["resolution"] > 0):
         raise MapLoadError(
             f"{label}: resolution must be a finite number > 0, got {meta['resolution']}"
         )

@@ -14,7 +14,7 @@ from . import skeleton as sk_stage
 from . import topology
 from .dead_ends import extend_dead_ends
 from .graph import TopoGraph
-from .load import FREE, UNKNOWN, GridMap, load_map
+from .load import FREE, UNKNOWN, GridMap, finite_number, load_map
 from .relocate import relocate_junctions
 from .skeleton import ExtractionError
 from .yamlio import did_you_mean, read_mapping
@@ -121,12 +121,14 @@ def make_params(config=None, *, overrides_label: str = "extract()", **overrides)
 def _check(p: Params, source: Callable[[str], str]) -> None:
     """Check every value; ``source(name)`` says where the value of ``name`` came from."""
 
-    def number(name: str, positive: bool = False, allow_none: bool = False) -> None:
+    def number(name: str, positive=False, allow_none=False, finite=False) -> None:
         value = getattr(p, name)
         if value is None and allow_none:
             return
         if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
             raise ValueError(f"{source(name)}: '{name}' must be a number, got {value!r}")
+        if finite and not math.isfinite(value):
+            raise ValueError(f"{source(name)}: '{name}' must be finite, got {value}")
         if value < 0 or (positive and value == 0):
             raise ValueError(
                 f"{source(name)}: '{name}' must be {'> 0' if positive else '>= 0'}, got {value}"
@@ -144,9 +146,7 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         number(name)
     number("max_distance", positive=True, allow_none=True)
     number("max_edge_length_m", positive=True, allow_none=True)
-    number("resolution", positive=True, allow_none=True)
-    if p.resolution is not None and not math.isfinite(p.resolution):
-        raise ValueError(f"{source('resolution')}: 'resolution' must be finite, got {p.resolution}")
+    number("resolution", positive=True, allow_none=True, finite=True)
     if not isinstance(p.direction_lookahead, int) or p.direction_lookahead < 1:
         raise ValueError(
             f"{source('direction_lookahead')}: 'direction_lookahead' must be an integer >= 1"
@@ -169,10 +169,7 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         if value is not None and (
             not isinstance(value, (list, tuple))
             or len(value) < 2
-            or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                for v in value[:2]
-            )
+            or not all(finite_number(v) for v in value[:2])
         ):
             raise ValueError(f"{source(name)}: '{name}' must be [x, y] in metres, got {value!r}")
     if p.keep == "robot" and p.robot_loc is None:

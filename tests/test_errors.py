@@ -256,6 +256,25 @@ def test_robot_close_refuses_a_robot_far_from_the_skeleton(tmp_path):
 
 # ---- arrays ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
+    ("metadata", "word"),
+    [
+        ({"origin": 5}, "origin"),
+        ({"origin": [1.0]}, "origin"),
+        ({"origin": ["a", 2]}, "origin"),
+        ({"origin": [0.0, float("inf")]}, "origin"),
+        ({"resolution": float("nan")}, "resolution"),
+        ({"resolution": 0.0}, "resolution"),
+    ],
+)
+def test_load_map_checks_its_metadata_arguments(metadata, word):
+    room = np.zeros((20, 20), dtype=bool)
+    room[3:17, 3:17] = True
+    with pytest.raises(MapLoadError, match=rf"^<array>: {word} must be"):
+        load_map(room, **metadata)
+    assert load_map(room, origin=np.array([1, 2]), resolution=0.1).info.origin == (1.0, 2.0)
+
+
+@pytest.mark.parametrize(
     ("array", "word"),
     [
         (np.zeros((30, 30), dtype=np.float32), "float32"),
