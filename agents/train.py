@@ -1,9 +1,10 @@
 """``topo-train CONFIG.yaml [-o RUN_DIR] [--resume]``: MaskablePPO on TopoPatrol-v0.
 
 The config is plain YAML (never evaluated): a ``defaults`` block (seed,
-total_timesteps, n_envs, vec_env, checkpoint_every, device), an ``env`` block
-(keyword arguments of TopoPatrol-v0) and a ``ppo`` block (keyword arguments of
-sb3-contrib's MaskablePPO; ``policy_kwargs.net_arch`` as a list or a dict).
+total_timesteps, n_envs, vec_env, checkpoint_every, device, progress_bar), an
+``env`` block (keyword arguments of TopoPatrol-v0) and a ``ppo`` block (keyword
+arguments of sb3-contrib's MaskablePPO; ``policy_kwargs.net_arch`` as a list or
+a dict, ``activation_fn`` by name); see :mod:`agents.train_config`.
 A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
 ``tb/`` (TensorBoard logs) and ``model.zip``; ``--resume`` continues from the
 newest checkpoint up to ``total_timesteps``.
@@ -19,55 +20,10 @@ from pathlib import Path
 import yaml
 
 from extraction.atomic import atomic_write_text
-from extraction.yamlio import read_mapping, unknown_key
 
-DEFAULTS = {
-    "seed": 0,
-    "total_timesteps": 100_000,
-    "n_envs": 2,
-    "vec_env": "dummy",  # or "subproc"
-    "checkpoint_every": 10_000,
-    "device": "cpu",
-    "progress_bar": True,
-}
-PPO_DEFAULTS = {
-    "policy": "MultiInputPolicy",
-    "learning_rate": 3e-4,
-    "n_steps": 512,
-    "batch_size": 256,
-    "n_epochs": 10,
-    "gamma": 0.99,
-    "gae_lambda": 0.95,
-    "ent_coef": 0.01,
-    "clip_range": 0.2,
-}
-TOP_KEYS = ("defaults", "env", "ppo", "description")
+from .train_config import load_config, policy_arguments
 
-
-def load_config(path: Path) -> dict:
-    """The resolved config: defaults, then the file's blocks; unknown keys refused."""
-    doc = read_mapping(path)
-    for key in doc:
-        if key not in TOP_KEYS:
-            raise unknown_key(str(path), key, TOP_KEYS)
-    defaults = dict(DEFAULTS)
-    for key, value in (doc.get("defaults") or {}).items():
-        if key not in DEFAULTS:
-            raise unknown_key(f"{path}: defaults", key, DEFAULTS)
-        defaults[key] = value
-    if defaults["vec_env"] not in ("dummy", "subproc"):
-        raise ValueError(f"{path}: defaults: vec_env must be dummy or subproc")
-    for key in ("total_timesteps", "n_envs", "checkpoint_every"):
-        if not isinstance(defaults[key], int) or defaults[key] < 1:
-            raise ValueError(f"{path}: defaults: {key} must be a positive integer")
-    ppo = dict(PPO_DEFAULTS)
-    ppo.update(doc.get("ppo") or {})
-    return {
-        "description": doc.get("description", ""),
-        "defaults": defaults,
-        "env": dict(doc.get("env") or {}),
-        "ppo": ppo,
-    }
+__all__ = ["load_config", "main", "newest_checkpoint", "train"]
 
 
 def _make_env(env_kwargs: dict, seed: int):
@@ -105,34 +61,39 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
 
     cfg = load_config(config_path)
     d = cfg["defaults"]
-    # validate the env arguments before any training starts
-    _make_env(cfg["env"], d["seed"])().close()
-    run_dir.mkdir(parents=True, exist_ok=True)
+    try:  # the env arguments are checked by making one env, before anything else
+        _make_env(cfg["env"], d["seed"])().close()
+    except ValueError as exc:
+        raise ValueError(f"{config_path}: env: {exc}") from None
     if (run_dir / "model.zip").exists() and not resume and newest_checkpoint(run_dir) is not None:
         raise ValueError(f"{run_dir} already holds a run; pass --resume or another -o folder")
-    atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
-    torch.set_num_threads(1)
-    vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
-    venv = vec_cls([_make_env(cfg["env"], d["seed"] + i) for i in range(d["n_envs"])])
-    ppo = dict(cfg["ppo"])
-    policy = ppo.pop("policy")
     checkpoint = newest_checkpoint(run_dir) if resume else None
     if resume and checkpoint is None:
         raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+    torch.set_num_threads(1)
+    vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
+    venv = vec_cls([_make_env(cfg["env"], d["seed"] + i) for i in range(d["n_envs"])])
     if checkpoint is not None:
         model = MaskablePPO.load(
             checkpoint, env=venv, device=d["device"], tensorboard_log=str(run_dir / "tb")
         )
     else:
-        model = MaskablePPO(
-            policy,
-            venv,
-            seed=d["seed"],
-            device=d["device"],
-            tensorboard_log=str(run_dir / "tb"),
-            verbose=0,
-            **ppo,
-        )
+        try:
+            model = MaskablePPO(
+                cfg["ppo"]["policy"],
+                venv,
+                seed=d["seed"],
+                device=d["device"],
+                tensorboard_log=str(run_dir / "tb"),
+                verbose=0,
+                **policy_arguments(cfg["ppo"]),
+            )
+        except (TypeError, ValueError) as exc:  # what SB3 refuses (the policy, its kwargs)
+            venv.close()
+            raise ValueError(f"{config_path}: ppo: {exc}") from None
+    # the run folder is made only once the model exists: a bad config leaves nothing behind
+    run_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
     remaining = d["total_timesteps"] - model.num_timesteps
     if remaining > 0:
         callback = CheckpointCallback(

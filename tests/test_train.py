@@ -47,12 +47,55 @@ def test_train_checkpoint_and_resume(tmp_path):
         ({"enviroment": {}}, "unknown key 'enviroment'"),
         ({"env": {"n_agent": 2}}, "did you mean 'n_agents'"),
         ({"defaults": {"vec_env": "threads"}}, "dummy or subproc"),
+        ({"env": [1]}, "'env' must be a mapping"),
+        ({"ppo": 3}, "'ppo' must be a mapping"),
+        ({"defaults": [1, 2]}, "'defaults' must be a mapping"),
+        ({"description": [1]}, "description must be text"),
+        ({"defaults": {"seed": "x"}}, "defaults: seed must be an integer >= 0"),
+        ({"defaults": {"seed": -1}}, "defaults: seed must be an integer >= 0"),
+        ({"defaults": {"total_timesteps": 2e5}}, "total_timesteps must be a positive integer"),
+        ({"defaults": {"device": "gpu"}}, "device must be cpu"),
+        ({"defaults": {"progress_bar": "yes2"}}, "progress_bar must be true or false"),
+        ({"env": {"n_agents": 0}}, "cfg.yaml: env: n_agents"),
+        (
+            {"ppo": {"learning_rat": 1}},
+            "ppo: unknown key 'learning_rat'; did you mean 'learning_rate'",
+        ),
+        ({"ppo": {"seed": 3}}, "ppo: unknown key 'seed'"),
+        ({"ppo": {"learning_rate": "fast"}}, "ppo: learning_rate must be a number > 0"),
+        ({"ppo": {"n_steps": 0}}, "ppo: n_steps must be a positive integer"),
+        ({"ppo": {"gamma": 1.5}}, "ppo: gamma must be a number in (0, 1]"),
+        ({"ppo": {"target_kl": -1}}, "ppo: target_kl must be a number > 0 or null"),
+        ({"ppo": {"normalize_advantage": 1}}, "normalize_advantage must be true or false"),
+        ({"ppo": {"policy": "MlpPolicy"}}, "cfg.yaml: ppo: You must use `MultiInputPolicy`"),
+        ({"ppo": {"policy_kwargs": [64]}}, "policy_kwargs must be a mapping"),
+        ({"ppo": {"policy_kwargs": {"net_arch": "big"}}}, "net_arch must be a list of layer sizes"),
+        ({"ppo": {"policy_kwargs": {"net_arch": {"pi": [8], "q": [8]}}}}, "net_arch must be"),
+        ({"ppo": {"policy_kwargs": {"activation_fn": "nn.Tanh"}}}, "activation_fn must be one of"),
+        (
+            {"ppo": {"policy_kwargs": {"net_arch": [8], "foo": 1}}},
+            "unexpected keyword argument 'foo'",
+        ),
     ],
 )
 def test_bad_config_one_line_exit_2(tmp_path, capfd, doc, words):
-    assert main([write(tmp_path, doc), "-o", str(tmp_path / "run")]) == 2
+    run = tmp_path / "run"
+    assert main([write(tmp_path, doc), "-o", str(run)]) == 2
     err = capfd.readouterr().err
-    assert len(err.strip().splitlines()) == 1 and words in err
+    assert len(err.strip().splitlines()) == 1 and words in err, err
+    assert "Traceback" not in err
+    assert not run.exists()  # nothing written for a config that cannot train
+
+
+def test_activation_by_name_and_net_arch_dict(tmp_path):
+    import torch.nn
+
+    from agents.train_config import policy_arguments
+
+    doc = {"ppo": {"policy_kwargs": {"net_arch": {"pi": [8], "vf": [8]}, "activation_fn": "tanh"}}}
+    args = policy_arguments(load_config(write(tmp_path, doc))["ppo"])
+    assert args["policy_kwargs"]["activation_fn"] is torch.nn.Tanh
+    assert "policy" not in args and args["policy_kwargs"]["net_arch"] == {"pi": [8], "vf": [8]}
 
 
 def test_configs_in_the_repo_load():
