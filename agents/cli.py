@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -36,25 +37,58 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 SUITE_KEYS = ("maps", "agents", "policies", "seeds", "horizon", "warmup", "speed")
+DEFAULT_KEYS = ("seeds", "horizon", "warmup", "speed")
+
+
+def _check_suite_value(key: str, value, where: str) -> None:
+    def is_int(v) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if key in ("maps", "policies"):
+        if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
+            raise ValueError(f"{where}: {key} must be a list of names or paths, got {value!r}")
+    elif key == "agents":
+        if not (isinstance(value, list) and value and all(is_int(v) and v > 0 for v in value)):
+            raise ValueError(f"{where}: agents must be a list of team sizes >= 1, got {value!r}")
+    elif key == "seeds":
+        if not (is_int(value) and value > 0):
+            raise ValueError(
+                f"{where}: seeds must be an integer >= 1 (runs seeds 0..N-1), got {value!r}"
+            )
+    elif not (
+        isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    ):
+        raise ValueError(f"{where}: {key} must be a number, got {value!r}")
 
 
 def load_suite(path: Path) -> dict:
     """A suite YAML: ``defaults:`` (seeds, horizon, warmup, speed) plus maps/agents/policies.
 
-    Relative map paths are resolved from the YAML's folder.
+    Every value is checked (ValueError naming the file and key). Relative map paths
+    are resolved from the YAML's folder.
     """
     doc = read_mapping(path)
-    out = dict(doc.get("defaults") or {})
+    defaults = doc.get("defaults") or {}
+    if not isinstance(defaults, dict):
+        raise ValueError(f"{path}: 'defaults' must be a mapping of key: value, got {defaults!r}")
+    for key in defaults:
+        if key not in DEFAULT_KEYS:
+            raise unknown_key(f"{path}: defaults", key, DEFAULT_KEYS)
+    out = dict(defaults)
     for key, value in doc.items():
         if key in ("defaults", "description"):
             continue
         if key not in SUITE_KEYS:
             raise unknown_key(str(path), key, SUITE_KEYS)
         out[key] = value
+    for key, value in out.items():
+        _check_suite_value(
+            key, value, f"{path}: defaults" if key in defaults and key not in doc else str(path)
+        )
     maps = []
     for m in out.get("maps", []):
-        candidate = (path.parent / str(m)).resolve()
-        maps.append(str(candidate) if ("/" in str(m) and candidate.exists()) else str(m))
+        candidate = (path.parent / m).resolve()
+        maps.append(str(candidate) if ("/" in m and candidate.exists()) else m)
     if maps:
         out["maps"] = maps
     return out

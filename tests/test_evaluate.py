@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
 import pytest
 
@@ -129,6 +130,43 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capfd, args, words):
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and words in err
     assert not (out / "results.csv").exists()
+
+
+GOOD_SUITE = "maps: [lab]\nagents: [1]\npolicies: [RAND]\n"
+
+
+@pytest.mark.parametrize(
+    ("suite", "words"),
+    [
+        ("maps: [lab]\nagents: 2\npolicies: [RAND]\n", "suite.yaml: agents must be a list"),
+        ("maps: [lab]\nagents: [0]\npolicies: [RAND]\n", "agents must be a list of team sizes"),
+        ("maps: [lab]\nagents: [1]\npolicies: RAND\n", "policies must be a list"),
+        ("maps: lab\nagents: [1]\npolicies: [RAND]\n", "maps must be a list"),
+        ("maps: [3]\nagents: [1]\npolicies: [RAND]\n", "maps must be a list"),
+        (GOOD_SUITE + "seeds: 1.5\n", "seeds must be an integer >= 1"),
+        (GOOD_SUITE + "speed: fast\n", "speed must be a number"),
+        (GOOD_SUITE + "defaults: 3\n", "'defaults' must be a mapping"),
+        (GOOD_SUITE + "defaults:\n  horizn: 5\n", "defaults: unknown key 'horizn'; did you mean"),
+        (GOOD_SUITE + "defaults:\n  seeds: 0\n", "suite.yaml: defaults: seeds must be"),
+        (GOOD_SUITE + "polices: [CR]\n", "unknown key 'polices'; did you mean 'policies'"),
+    ],
+)
+def test_bad_suite_one_line_exit_2(tmp_path, capfd, suite, words):
+    (tmp_path / "suite.yaml").write_text(suite)
+    out = tmp_path / "run"
+    code = eval_main(["--config", str(tmp_path / "suite.yaml"), "--no-progress", "-o", str(out)])
+    err = capfd.readouterr().err
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and words in err, err
+    assert not out.exists()
+
+
+def test_suites_in_the_repo_load():
+    from agents.cli import load_suite
+
+    for path in (Path(__file__).resolve().parents[1] / "configs" / "eval").glob("*.yaml"):
+        suite = load_suite(path)
+        assert suite["maps"] and suite["agents"] and suite["policies"]
 
 
 def test_cli_bad_input_keeps_finished_rows(tmp_path, capfd):
