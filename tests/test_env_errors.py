@@ -269,6 +269,28 @@ def test_action_outside_discrete_space_raises(illegal_action, action):
         env.step(action)
 
 
+@pytest.mark.parametrize("action", [2.5, "N", None, [2]])
+def test_action_that_is_not_an_integer_raises(action):
+    env = make().unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"^action must be an integer direction index 0\.\.7"):
+        env.step(action)
+
+
+def test_numpy_integer_actions_are_accepted():
+    env = make(n_agents=1).unwrapped
+    _, info = env.reset(seed=0)
+    legal = int(np.flatnonzero(info["action_mask"])[0])
+    env.step(np.int64(legal))
+    _, info = env.reset(seed=0)
+    env.step(np.array(legal))
+
+
+def test_initial_poses_must_be_a_path():
+    with pytest.raises(ValueError, match=r"^initial_poses must be the path"):
+        make(initial_poses=[[0.0, 0.0]])
+
+
 def test_illegal_action_nearest_takes_nearest_legal():
     env = make(n_agents=1).unwrapped
     _, info = env.reset(seed=0)

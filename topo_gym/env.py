@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 import os
 from pathlib import Path
 from typing import Any
@@ -39,7 +40,8 @@ class TopoPatrolEnv(gym.Env):
     N NE E SE S SW W NW. ``action_masks()`` and ``info["action_mask"]`` mark
     the legal ones. With ``illegal_action="nearest"`` an illegal direction is
     replaced by the legal one nearest in angle (ties clockwise); with
-    ``"raise"`` it raises ValueError listing the legal directions.
+    ``"raise"`` it raises ValueError listing the legal directions. An action
+    outside 0..7, or not an integer (numpy integers are), always raises ValueError.
 
     ## Observation Space
     ``Dict`` of float32 boxes, for the deciding agent's vertex:
@@ -138,6 +140,11 @@ class TopoPatrolEnv(gym.Env):
         self.illegal_action = illegal_action
         self.render_mode = render_mode
         self.start = start
+        if initial_poses is not None and not isinstance(initial_poses, (str, os.PathLike)):
+            raise ValueError(
+                f"initial_poses must be the path of a patrolling_sim initial_poses.txt, "
+                f"got {initial_poses!r}"
+            )
         self.initial_poses = Path(initial_poses) if initial_poses is not None else None
         # clock: one tick = one pixel step
         self.seconds_per_tick = self.layout.resolution / self.speed
@@ -238,7 +245,13 @@ class TopoPatrolEnv(gym.Env):
             raise RuntimeError("TopoPatrol-v0: the episode is over (or not started); call reset()")
         agent = sim.current()
         v = sim.position[agent]
-        a = int(action)
+        try:
+            a = operator.index(action)
+        except TypeError:
+            raise ValueError(
+                f"action must be an integer direction index 0..7 (N NE E SE S SW W NW), "
+                f"got {action!r}"
+            ) from None
         if not (0 <= a < N_SLOTS) or not self._present_mask[v][a]:
             if self.illegal_action == "raise" or not (0 <= a < N_SLOTS):
                 legal = [DIRECTIONS[k] for k in range(N_SLOTS) if self._present_mask[v][k]]
