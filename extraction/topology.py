@@ -109,6 +109,28 @@ def detect_vertices(skeleton: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return label, reps
 
 
+def _cluster_route(label: np.ndarray, w: int, start: int, goal: int) -> np.ndarray:
+    """Flat indices of a shortest 8-connected route from ``start`` to ``goal`` through
+    the pixels of their vertex cluster (flat ``label`` of a padded image ``w`` wide)."""
+    vid = label[start]
+    steps = [dr * w + dc for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    came = {int(start): -1}
+    frontier = [int(start)]
+    while frontier and goal not in came:
+        nxt = []
+        for p in frontier:
+            for d in steps:
+                q = p + d
+                if q not in came and label[q] == vid:
+                    came[q] = p
+                    nxt.append(q)
+        frontier = nxt
+    route = [int(goal)]
+    while came[route[-1]] != -1:
+        route.append(came[route[-1]])
+    return np.asarray(route[::-1], dtype=np.int64)
+
+
 def trace_branches(
     skeleton: np.ndarray, label: np.ndarray, reps: np.ndarray, top: int, left: int
 ) -> Skeleton:
@@ -129,11 +151,13 @@ def trace_branches(
         u = int(lab_flat[seg[0]])
         v = int(lab_flat[seg[-1]])
         pts = to_map(seg)
-        # Routes run from representative pixel to representative pixel.
+        # Routes run from representative pixel to representative pixel; a chain that
+        # leaves a junction cluster from another of its pixels is joined to the
+        # representative through the cluster, so the route stays 8-connected.
         if seg[0] != reps[u]:
-            pts = np.vstack([rep_px[u : u + 1], pts])
+            pts = np.vstack([to_map(_cluster_route(lab_flat, w, reps[u], seg[0]))[:-1], pts])
         if seg[-1] != reps[v]:
-            pts = np.vstack([pts, rep_px[v : v + 1]])
+            pts = np.vstack([pts, to_map(_cluster_route(lab_flat, w, seg[-1], reps[v]))[1:]])
         branches.append(Branch(u, v, pts))
     ids = lab_flat[vertex_flat]
     order = np.argsort(ids, kind="stable")
@@ -141,6 +165,34 @@ def trace_branches(
     vertex_pixels = [to_map(vertex_flat[order][s]) for s in np.split(np.arange(len(order)), splits)]
     positions = [(int(c), int(r)) for c, r in rep_px]
     return Skeleton(positions, branches, vertex_pixels)
+
+
+def _shortcut(path: np.ndarray) -> np.ndarray:
+    """``path`` without detours: pixels revisited (the loop between is cut) and pixels
+    whose neighbours on the path already touch (8-adjacent) are dropped; ends kept."""
+    out: list[tuple[int, int]] = [(int(path[0, 0]), int(path[0, 1]))]
+    for c, r in path[1:].tolist():
+        if (c, r) in out:
+            del out[out.index((c, r)) + 1 :]
+            continue
+        while len(out) >= 2 and max(abs(out[-2][0] - c), abs(out[-2][1] - r)) <= 1:
+            out.pop()
+        out.append((c, r))
+    return np.asarray(out, dtype=np.int64)
+
+
+#: half-width (px) of the stretch straightened where a dissolved junction joined two routes
+SEAM_RADIUS = 4
+
+
+def _join(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """The route ``first`` then ``second`` (which starts where ``first`` ends), the
+    stretch around the joint straightened: routes spliced at a junction's pixel can
+    double back on themselves there."""
+    path = np.vstack([first, second[1:]])
+    seam = len(first) - 1
+    lo, hi = max(0, seam - SEAM_RADIUS), min(len(path), seam + SEAM_RADIUS + 1)
+    return np.vstack([path[:lo], _shortcut(path[lo:hi]), path[hi:]])
 
 
 def _merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
@@ -156,7 +208,7 @@ def _merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
     if start == end and start != vid:
         # merging would create a self-loop: vid stays as the loop's midway vertex
         return
-    merged = Branch(start, end, np.vstack([pa, pb[1:]]))
+    merged = Branch(start, end, _join(pa, pb))
     for i in sorted(idx, reverse=True):
         sk.branches.pop(i)
     sk.branches.append(merged)
@@ -221,13 +273,16 @@ def prune_spurs(
         for j in set(junctions):
             if deg[j] == 2:
                 _merge_through(sk, j, keep)
-    # A junction merged away whose route was pruned later leaves its other cluster pixels.
+    # A junction merged away (or pruned) leaves the pixels of its cluster that no route
+    # passes through any more.
     gone = np.flatnonzero(~keep)
     if len(gone):
         route = np.vstack([b.path for b in sk.branches] or [np.zeros((0, 2), np.int64)])
-        pos = np.array([sk.positions[v] for v in gone], dtype=np.int64).reshape(-1, 2)
-        routed = np.isin(pos[:, 0] * (1 << 32) + pos[:, 1], route[:, 0] * (1 << 32) + route[:, 1])
-        removed.extend(sk.vertex_pixels[v] for v in gone[~routed])
+        cluster = np.vstack([sk.vertex_pixels[v] for v in gone]).astype(np.int64)
+        routed = np.isin(
+            cluster[:, 0] * (1 << 32) + cluster[:, 1], route[:, 0] * (1 << 32) + route[:, 1]
+        )
+        removed.append(cluster[~routed])
     return _renumber(sk, keep), (np.vstack(removed) if removed else np.zeros((0, 2), np.int64))
 
 
@@ -273,11 +328,9 @@ def merge_close_junctions(sk: Skeleton, dist: np.ndarray, factor: float) -> Skel
         for i, o in enumerate(branches):
             path = o.path
             if o.u in (u, v):
-                lead = to_u if o.u == u else to_v
-                path = np.vstack([lead, path[1:]])
+                path = _join(to_u if o.u == u else to_v, path)
             if o.v in (u, v):
-                tail = (to_u if o.v == u else to_v)[::-1]
-                path = np.vstack([path[:-1], tail])
+                path = _join(path, (to_u if o.v == u else to_v)[::-1])
             branches[i] = Branch(u if o.u in (u, v) else o.u, u if o.v in (u, v) else o.v, path)
         positions[u] = m_px
         pixels[u] = np.vstack([pixels[u], pixels[v], b.path])

@@ -79,6 +79,10 @@ def check_invariants(ex) -> None:
         assert tuple(e.path[0]) == (g.vertices[e.u].col, g.vertices[e.u].row)
         assert tuple(e.path[-1]) == (g.vertices[e.v].col, g.vertices[e.v].row)
         assert sk[e.path[:, 1], e.path[:, 0]].all(), "a route pixel off the skeleton"
+        steps_each = np.abs(np.diff(e.path, axis=0)).max(axis=1)
+        assert (steps_each == 1).all(), "a route step that is not to an 8-neighbour"
+        pixel_keys = [tuple(p) for p in e.path.tolist()]
+        assert len(set(pixel_keys)) == len(pixel_keys), "a route that visits a pixel twice"
         steps, length = path_length(e.path)
         assert e.weight_px == max(1, steps)
         assert e.length_px == pytest.approx(length)

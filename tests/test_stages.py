@@ -668,6 +668,42 @@ def test_vertices_of_a_t():
     assert sum(path_length(b.path)[0] for b in traced.branches) == 9
 
 
+def test_routes_through_a_wide_junction_stay_8_connected():
+    # two branches hang from a line a pixel apart: one junction cluster 5 px wide;
+    # the branch to the left leaves it 2 px from its representative
+    sk = picture(
+        """
+        .........
+        .#######.
+        ...#.#...
+        ...#.#...
+        .........
+        """
+    )
+    reps, label, traced = vertices_of(sk)
+    assert reps == [(1, 1), (1, 4), (1, 7), (3, 3), (3, 5)]
+    assert len(traced.vertex_pixels[1]) == 7
+    assert sorted(b.path.tolist() for b in traced.branches) == [
+        [[0, 0], [1, 0], [2, 0], [3, 0]],  # through the cluster, not a 2 px jump
+        [[3, 0], [2, 1], [2, 2]],
+        [[3, 0], [4, 0], [5, 0], [6, 0]],
+        [[3, 0], [4, 1], [4, 2]],
+    ]
+
+
+def test_joined_routes_lose_their_detour_at_the_joint():
+    # two routes spliced at a dissolved junction's pixel (2, 1) that both left elsewhere
+    first = np.array([[0, 0], [1, 0], [2, 0], [2, 1]])
+    second = np.array([[2, 1], [2, 0], [3, 0], [4, 0]])
+    assert topology._join(first, second).tolist() == [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]
+    # a corner whose ends already touch is cut; the ends stay
+    corner = np.array([[0, 0], [1, 0], [1, 1], [2, 2]])
+    assert topology._shortcut(corner).tolist() == [[0, 0], [1, 1], [2, 2]]
+    # far from the joint nothing changes
+    long = np.array([[c, 0] for c in range(12)] + [[11, 1], [11, 2]])
+    assert np.array_equal(topology._join(long[:7], long[6:]), long)
+
+
 def test_vertices_of_an_x():
     sk = picture(
         """
