@@ -276,9 +276,17 @@ def extract(source, config=None, **params) -> Extraction:
         room = sk_stage.uncrop(region.mask, region, free.shape)
         skel = extend_dead_ends(skel, skeleton, room, int(round(p.dead_end_extension_m / res)))
     skel = topology.split_loops(skel)
+    # before subdivision, so that a twin vertex can stand on a route pixel next to its junction
+    try:
+        skel = topology.split_crowded(skel, free)
+    except ExtractionError as exc:
+        raise ExtractionError(f"{grid.source}: {exc}") from None
     if p.max_edge_length_m is not None:
         skel = topology.subdivide(skel, p.max_edge_length_m / res)
-    skel = topology.split_crowded(skel)
+    # a twin with no free route pixel near its junction stands on a free pixel near it,
+    # joined by a new stretch of skeleton
+    for branch in skel.branches:
+        skeleton[branch.path[:, 1], branch.path[:, 0]] = True
     graph = topology.to_graph(skel, grid.info, p.direction_lookahead)
     if p.robot_close and robot_px is not None:
         _check_robot_close(skeleton, dist, robot_px, grid.source)

@@ -14,6 +14,7 @@ import numpy as np
 
 from . import kernels
 from .graph import MapInfo, TopoGraph, arc_lengths, build_graph, path_length
+from .skeleton import ExtractionError
 from .tables import POPCOUNT, neighbour_codes
 
 
@@ -171,28 +172,24 @@ def _shortcut(path: np.ndarray) -> np.ndarray:
     """``path`` without detours: pixels revisited (the loop between is cut) and pixels
     whose neighbours on the path already touch (8-adjacent) are dropped; ends kept."""
     out: list[tuple[int, int]] = [(int(path[0, 0]), int(path[0, 1]))]
+    where = {out[0]: 0}
     for c, r in path[1:].tolist():
-        if (c, r) in out:
-            del out[out.index((c, r)) + 1 :]
+        if (c, r) in where:
+            for q in out[where[(c, r)] + 1 :]:
+                del where[q]
+            del out[where[(c, r)] + 1 :]
             continue
         while len(out) >= 2 and max(abs(out[-2][0] - c), abs(out[-2][1] - r)) <= 1:
-            out.pop()
+            del where[out.pop()]
+        where[(c, r)] = len(out)
         out.append((c, r))
     return np.asarray(out, dtype=np.int64)
 
 
-#: half-width (px) of the stretch straightened where a dissolved junction joined two routes
-SEAM_RADIUS = 4
-
-
 def _join(first: np.ndarray, second: np.ndarray) -> np.ndarray:
-    """The route ``first`` then ``second`` (which starts where ``first`` ends), the
-    stretch around the joint straightened: routes spliced at a junction's pixel can
-    double back on themselves there."""
-    path = np.vstack([first, second[1:]])
-    seam = len(first) - 1
-    lo, hi = max(0, seam - SEAM_RADIUS), min(len(path), seam + SEAM_RADIUS + 1)
-    return np.vstack([path[:lo], _shortcut(path[lo:hi]), path[hi:]])
+    """The route ``first`` then ``second`` (which starts where ``first`` ends), without
+    detours: routes spliced at a junction's pixel can double back on themselves there."""
+    return _shortcut(np.vstack([first, second[1:]]))
 
 
 def _merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
@@ -391,8 +388,87 @@ def subdivide(sk: Skeleton, max_edge_length_px: float) -> Skeleton:
     return Skeleton(positions, out, pixels)
 
 
-def split_crowded(sk: Skeleton) -> Skeleton:
-    """Give a vertex with more than 8 branches a twin one pixel away, joined by a short edge."""
+#: how far (px) from a twin vertex a rerouted branch may join its old route
+REROUTE_REACH = 8
+
+
+def _reroute_from(start: tuple[int, int], route: np.ndarray, cluster: np.ndarray) -> np.ndarray:
+    """``route`` (which leaves its vertex at ``route[0]``) made to leave from ``start``, a
+    pixel next to that vertex: the shortest 8-connected way through the vertex's cluster
+    and the route's own pixels to one of the route's first pixels, then on along the
+    route. The vertex pixel itself is used only if there is no other way."""
+    steps = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
+    tail = [tuple(q) for q in route[1:].tolist()]
+    near = tail[:REROUTE_REACH]
+    sc, sr = start
+    nearby = [
+        tuple(q) for q in cluster.tolist() if max(abs(q[0] - sc), abs(q[1] - sr)) <= REROUTE_REACH
+    ]
+    for avoid_vertex in (True, False):
+        allowed = set(nearby) | set(near) | {start}
+        if avoid_vertex:
+            allowed.discard(tuple(route[0].tolist()))
+        came: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
+        depth = {start: 0}
+        frontier = [start]
+        while frontier:
+            nxt = []
+            for c, r in frontier:
+                for dc, dr in steps:
+                    q = (c + dc, r + dr)
+                    if q in allowed and q not in came:
+                        came[q] = (c, r)
+                        depth[q] = depth[(c, r)] + 1
+                        nxt.append(q)
+            frontier = nxt
+        # where to join: fewest steps to the join plus along the rest of the route
+        joins = [(depth[q] - k, k) for k, q in enumerate(near) if q in depth]
+        if joins:
+            _, k = min(joins)
+            lead = [near[k]]
+            while came[lead[-1]] is not None:
+                lead.append(came[lead[-1]])
+            return _shortcut(np.asarray(lead[::-1] + tail[k + 1 :], dtype=np.int64))
+    raise RuntimeError(f"no way from {start} onto a route that leaves {tuple(route[0])}")
+
+
+def _free_spot(
+    origin: tuple[int, int], taken: set, free: np.ndarray | None, reach: int = 3
+) -> tuple[tuple[int, int] | None, np.ndarray | None]:
+    """The nearest pixel (8-connected steps over ``free`` pixels that are not ``taken``,
+    at most ``reach``) from ``origin``, and the pixel path to it; (None, None) if none."""
+    steps = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
+    came: dict[tuple[int, int], tuple[int, int] | None] = {origin: None}
+    frontier = [origin]
+    for _ in range(reach):
+        nxt = []
+        for x, y in frontier:
+            for dc, dr in steps:
+                q = (x + dc, y + dr)
+                if q in came or q in taken:
+                    continue
+                if free is not None and not (
+                    0 <= q[1] < free.shape[0] and 0 <= q[0] < free.shape[1] and free[q[1], q[0]]
+                ):
+                    continue
+                came[q] = (x, y)
+                nxt.append(q)
+        if nxt:
+            path = [nxt[0]]
+            while came[path[-1]] is not None:
+                path.append(came[path[-1]])
+            return nxt[0], np.asarray(path[::-1], dtype=np.int64)
+        frontier = nxt
+    return None, None
+
+
+def split_crowded(sk: Skeleton, free: np.ndarray | None = None) -> Skeleton:
+    """Give a vertex with more than 8 branches a twin a pixel or few away, joined by a
+    short edge (repeatedly, until no vertex has more than 8).
+
+    The twin stands on a moved branch's route, or failing that on the nearest ``free``
+    pixel (any pixel if ``free`` is None) that is no vertex; ExtractionError if there is
+    none within 3 px. Moved branches reach their old routes through the vertex's cluster."""
     deg = sk.degrees()
     if deg.max(initial=0) <= 8:
         return sk
@@ -412,30 +488,35 @@ def split_crowded(sk: Skeleton) -> Skeleton:
         # the branches leaving on the far side (by bearing) move to the twin
         mine.sort(key=bearing)
         moved = mine[7:]
-        # the twin stands on the first route pixel of a moved branch (a skeleton
-        # pixel next to the vertex), or failing that on a free neighbour pixel
-        twin_px = None
-        for i in moved:
-            p = branches[i].route_from(vid)
-            if len(p) > 2 and tuple(p[1]) not in taken:
-                twin_px = (int(p[1][0]), int(p[1][1]))
+        # the twin stands on a moved branch's route, as near the vertex as a pixel that
+        # is no vertex allows (the link follows that route), or failing that on the
+        # nearest free pixel that is no vertex (the link runs over free pixels)
+        twin_px, link = None, None
+        for k in (1, 2, 3):
+            for i in moved:
+                p = branches[i].route_from(vid)
+                if len(p) > k + 1 and not any(tuple(q) in taken for q in p[1 : k + 1].tolist()):
+                    twin_px, link = (int(p[k][0]), int(p[k][1])), p[: k + 1]
+                    break
+            if twin_px is not None:
                 break
         if twin_px is None:
-            for dc, dr in ((1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)):
-                if (c + dc, r + dr) not in taken:
-                    twin_px = (c + dc, r + dr)
-                    break
+            twin_px, link = _free_spot(positions[vid], taken, free)
+            if twin_px is None:
+                raise ExtractionError(
+                    f"a junction at pixel ({c}, {r}) has {deg[vid]} branches and no room for "
+                    "the vertices they need; is the map a mesh of specks? raise speck_area_m2"
+                )
         taken.add(twin_px)
         t = len(positions)
         positions.append(twin_px)
         pixels.append(np.array([twin_px]))
+        way = np.vstack([pixels[vid], link])
         for i in moved:
-            p = branches[i].route_from(vid)
-            rest = p[2:] if len(p) > 2 and tuple(p[1]) == twin_px else p[1:]
-            route = np.vstack([[twin_px], rest])
+            route = _reroute_from(twin_px, branches[i].route_from(vid), way)
             branches[i] = Branch(t, branches[i].other_end(vid), route)
-        branches.append(Branch(vid, t, np.array([[c, r], twin_px])))
-    return split_crowded(Skeleton(positions, branches, pixels))
+        branches.append(Branch(vid, t, np.asarray(link, dtype=np.int64)))
+    return split_crowded(Skeleton(positions, branches, pixels), free)
 
 
 def to_graph(sk: Skeleton, map_info: MapInfo, direction_lookahead: int = 5) -> TopoGraph:

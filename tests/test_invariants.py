@@ -45,13 +45,16 @@ def n_skeleton_components(skeleton: np.ndarray) -> int:
     return cv2.connectedComponents(skeleton.astype(np.uint8), connectivity=8)[0] - 1
 
 
-def check_invariants(ex) -> None:
+def check_invariants(ex, blocks_allowed: bool = False) -> None:
+    """Every invariant of issue 2, item 4; ``blocks_allowed`` waives the 2x2 rule for
+    meshes of 1 px obstacles, where blocks that cannot go become part of a junction."""
     g, sk, classes = ex.graph, ex.skeleton, ex.grid.classes
     assert sk.dtype == bool and sk.shape == classes.shape
     assert g.problems() == []
     # no 2x2 block of skeleton pixels
     block = sk[:-1, :-1] & sk[1:, :-1] & sk[:-1, 1:] & sk[1:, 1:]
-    assert not block.any(), f"2x2 block at (row, col) {np.argwhere(block)[0].tolist()}"
+    if not blocks_allowed:
+        assert not block.any(), f"2x2 block at (row, col) {np.argwhere(block)[0].tolist()}"
     # vertices: integer pixels, on free cells, on the skeleton
     pos = g.positions_px()
     assert g.n_vertices >= 1
@@ -278,11 +281,11 @@ PARAMS = st.fixed_dictionaries(
 )
 
 
-def run_property(img: np.ndarray, params: dict) -> None:
+def run_property(img: np.ndarray, params: dict, blocks_allowed: bool = False) -> None:
     ex = extract_checked(img, **params)
     if ex is None:
         return
-    check_invariants(ex)
+    check_invariants(ex, blocks_allowed)
     again = extract(img.copy(), **params)
     assert signature(again.graph) == signature(ex.graph), "not deterministic"
 
@@ -315,6 +318,43 @@ def test_random_maps_robot_region(img, where, close):
     h, w = img.shape
     robot = [where[0] * w * 0.05, where[1] * h * 0.05]  # map metres, resolution 0.05
     run_property(img, {"robot_loc": robot, "robot_close": close})
+
+
+@st.composite
+def noise_maps(draw) -> np.ndarray:
+    """Walls scattered pixel by pixel over a free floor: meshes of tiny obstacles, where
+    junction clusters grow large and crowded (the hard case for routes and twins)."""
+    h = draw(st.integers(10, 60))
+    w = draw(st.integers(10, 60))
+    density = draw(st.sampled_from([0.05, 0.2, 0.4]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    walls = np.random.default_rng(seed).random((h, w)) < density
+    return np.where(walls, 0, 254).astype(np.uint8)
+
+
+NOISE_PARAMS = st.fixed_dictionaries(
+    {
+        "thinning": st.sampled_from(["ordered", "zhang-suen"]),
+        "keep": st.sampled_from(["largest", "all"]),
+        "speck_area_m2": st.sampled_from([0.0, 0.02]),
+        "junction_merge_factor": st.sampled_from([0.0, 0.7, 3.0]),
+        "relocate_junctions": st.booleans(),
+        "spur_min_m": st.sampled_from([0.0, 2.0]),
+        "spur_clearance_factor": st.sampled_from([0.0, 4.0]),
+    },
+    optional={
+        "max_edge_length_m": st.sampled_from([0.1, 0.5]),
+        "max_distance": st.sampled_from([1.0, 4.0]),
+        "pruning": st.booleans(),
+        "dead_end_extension_m": st.sampled_from([0.2, 1.0]),
+    },
+)
+
+
+@examples(80)
+@given(img=noise_maps(), params=NOISE_PARAMS)
+def test_random_noise_maps(img, params):
+    run_property(img, params, blocks_allowed=True)
 
 
 def x_of_diagonal_corridors() -> np.ndarray:

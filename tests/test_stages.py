@@ -699,8 +699,8 @@ def test_joined_routes_lose_their_detour_at_the_joint():
     # a corner whose ends already touch is cut; the ends stay
     corner = np.array([[0, 0], [1, 0], [1, 1], [2, 2]])
     assert topology._shortcut(corner).tolist() == [[0, 0], [1, 1], [2, 2]]
-    # far from the joint nothing changes
-    long = np.array([[c, 0] for c in range(12)] + [[11, 1], [11, 2]])
+    # a route with no detour is left as it is
+    long = np.array([[c, 0] for c in range(12)] + [[12, 1], [13, 2], [13, 3]])
     assert np.array_equal(topology._join(long[:7], long[6:]), long)
 
 
