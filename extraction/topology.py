@@ -394,9 +394,10 @@ REROUTE_REACH = 8
 
 def _reroute_from(start: tuple[int, int], route: np.ndarray, cluster: np.ndarray) -> np.ndarray:
     """``route`` (which leaves its vertex at ``route[0]``) made to leave from ``start``, a
-    pixel next to that vertex: the shortest 8-connected way through the vertex's cluster
-    and the route's own pixels to one of the route's first pixels, then on along the
-    route. The vertex pixel itself is used only if there is no other way."""
+    pixel near that vertex: the shortest 8-connected way through ``cluster`` (the vertex's
+    pixels and the link to ``start``) and the route's own pixels to one of the route's
+    first pixels, then on along the route. The vertex pixel itself is used only if there
+    is no other way."""
     steps = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
     tail = [tuple(q) for q in route[1:].tolist()]
     near = tail[:REROUTE_REACH]
