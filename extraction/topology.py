@@ -170,7 +170,10 @@ def trace_branches(
 
 def _shortcut(path: np.ndarray) -> np.ndarray:
     """``path`` without detours: pixels revisited (the loop between is cut) and pixels
-    whose neighbours on the path already touch (8-adjacent) are dropped; ends kept."""
+    whose neighbours on the path already touch (8-adjacent) are dropped; ends kept (a
+    closed route, from a vertex back to it, stays closed)."""
+    if len(path) > 2 and (path[0] == path[-1]).all():
+        return np.vstack([_shortcut(path[:-1]), path[:1]]).astype(np.int64)
     out: list[tuple[int, int]] = [(int(path[0, 0]), int(path[0, 1]))]
     where = {out[0]: 0}
     for c, r in path[1:].tolist():

@@ -699,6 +699,10 @@ def test_joined_routes_lose_their_detour_at_the_joint():
     # a corner whose ends already touch is cut; the ends stay
     corner = np.array([[0, 0], [1, 0], [1, 1], [2, 2]])
     assert topology._shortcut(corner).tolist() == [[0, 0], [1, 1], [2, 2]]
+    # a closed route (a loop back to its vertex) stays closed
+    ring = np.array([[0, 0], [1, 0], [2, 1], [1, 2], [0, 2], [-1, 1], [0, 0]])
+    assert np.array_equal(topology._shortcut(ring), ring)
+    assert np.array_equal(topology._join(ring[:4], ring[3:]), ring)
     # a route with no detour is left as it is
     long = np.array([[c, 0] for c in range(12)] + [[12, 1], [13, 2], [13, 3]])
     assert np.array_equal(topology._join(long[:7], long[6:]), long)
