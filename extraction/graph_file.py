@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numbers
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -104,6 +105,26 @@ class _GraphFileParser:
             edges = pair_slots(vertices)
         except ValueError as exc:
             raise self.error(str(exc)) from None
+        uneven = [
+            (
+                e.u,
+                e.v,
+                vertices[e.u].neighbors[e.slot_u].weight_px,
+                vertices[e.v].neighbors[e.slot_v].weight_px,
+            )
+            for e in edges
+            if vertices[e.u].neighbors[e.slot_u].weight_px
+            != vertices[e.v].neighbors[e.slot_v].weight_px
+        ]
+        if uneven:
+            u, v, a, b = uneven[0]
+            warnings.warn(
+                f"{self.name}: {len(uneven)} edge(s) list different costs at their two ends "
+                f"(first: vertex {u} -> {v} costs {a}, {v} -> {u} costs {b}); TopoPatrol-v0 "
+                "travels each way at its own cost, edge weights (totals, bounds) take the "
+                "first end's",
+                stacklevel=4,
+            )
         return TopoGraph(vertices, edges, map_info)
 
     def parse_header(self) -> tuple[Any, ...]:

@@ -24,7 +24,9 @@ In the file ``x = col`` and ``y = HEIGHT_PX - 1 - row`` (y grows upwards), so
 ``Vertex.col = x`` and ``Vertex.row = HEIGHT_PX - 1 - y``; metres are
 ``px * RESOLUTION + OFFSET``. The reader keeps the file exactly as written: the
 order of the neighbour tables, repeated directions, costs that differ on the
-two sides of an edge and negative coordinates (all found in move_base_arena).
+two sides of an edge and negative coordinates (all found in move_base_arena);
+uneven costs get a ``UserWarning`` (the env travels each way at its own cost,
+``Edge.weight_px`` is the first end's).
 Tokens that are integers are read as ``int``, the others as ``float``, and the
 writer prints ``int`` as an integer and ``float`` with ``repr``, so reading and
 writing back gives the same numbers. Edges are rebuilt with

@@ -190,13 +190,16 @@ def test_missing_file(tmp_path):
 
 def test_move_base_arena_oddities_preserved(anchors_dir, tmp_path):
     src = anchor_graph(anchors_dir, "move_base_arena")
-    g = read_graph_file(src)
+    uneven = r"1 edge\(s\) list different costs .*vertex 3 -> 12 costs 83, 12 -> 3 costs 49"
+    with pytest.warns(UserWarning, match=uneven):
+        g = read_graph_file(src)
     js = tmp_path / "mba.json"
     write_json(g, js)
     gj = read_json(js)
     out = tmp_path / "mba.graph"
     write_graph_file(g, out)
-    gg = read_graph_file(out)
+    with pytest.warns(UserWarning, match=uneven):
+        gg = read_graph_file(out)
     for h in (g, gj, gg):
         assert h.n_vertices == 14 and h.n_edges == 22
         v3 = h.vertices[3]
@@ -846,3 +849,20 @@ def test_atomic_write_contents_and_modes(tmp_path):
     with pytest.raises(UnicodeEncodeError):
         atomic_write_text(path, "\u00e9", encoding="ascii")
     assert path.read_bytes() == b"new"
+
+
+def test_uneven_costs_load_with_a_warning(tmp_path):
+    # patrolling_sim's move_base_arena lists one edge at 83 px one way and 49 px back
+    path = tmp_path / "uneven.graph"
+    path.write_text(layout(HEADER, V0, "1 30 10 2  0 W 25  2 N 15", V2))
+    with pytest.warns(UserWarning, match=r"1 edge\(s\) list different costs.*0 -> 1 costs 20"):
+        g = load_graph(path)
+    assert [nb.weight_px for nb in g.vertices[1].neighbors] == [25, 15]  # kept as listed
+    assert g.edges[0].weight_px == 20
+
+
+def test_even_costs_load_without_a_warning(tmp_path, recwarn):
+    path = tmp_path / "even.graph"
+    path.write_text(layout(HEADER, V0, V1, V2))
+    load_graph(path)
+    assert not [w for w in recwarn if "different costs" in str(w.message)]
