@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -119,22 +120,44 @@ def compare_section(rows: list[dict], other: list[dict]) -> list[str]:
     return out
 
 
-def main(argv: list[str] | None = None) -> None:
+def _read_results(folder: Path, name: str = "results.json") -> dict:
+    path = folder / name
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file; is {folder} a topo-eval output folder?")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+
+
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("folder", type=Path, help="an evaluation output folder (results.json)")
     ap.add_argument("-o", "--output", type=Path, default=Path("docs/baselines.md"))
     ap.add_argument("--command", default="make baselines", help="how the folder was made")
     ap.add_argument("--compare", type=Path, help="a second folder (e.g. the extracted-graph suite)")
     args = ap.parse_args(argv)
-    record = json.loads((args.folder / "results.json").read_text())
-    rows = record["rows"]
+    try:
+        publish(args)
+    except (ValueError, OSError, KeyError) as exc:
+        what = f"missing field {exc}" if isinstance(exc, KeyError) else str(exc)
+        print(f"agents.publish: error: {what}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def publish(args: argparse.Namespace) -> None:
+    """Write ``args.output`` from the evaluation folder(s) in ``args``."""
+    record = _read_results(args.folder)
+    if not (args.folder / "results.md").is_file():
+        raise ValueError(f"{args.folder / 'results.md'}: no such file; rerun topo-eval there")
+    other = _read_results(args.compare)["rows"] if args.compare is not None else None
+    rows, prov, cfg = record["rows"], record["provenance"], record["config"]
     figures = args.output.parent / args.output.stem
     figures.mkdir(parents=True, exist_ok=True)
     pictures = sorted(args.folder.glob("*.png"))
     for png in pictures:
         shutil.copyfile(png, figures / png.name)
-    prov = record["provenance"]
-    cfg = record["config"]
     lines = [
         "# Baselines: patrolling_sim's strategies on its own graphs",
         "",
@@ -150,8 +173,7 @@ def main(argv: list[str] | None = None) -> None:
     ]
     body = (args.folder / "results.md").read_text().split("\n", 1)[1]
     lines.append(body.replace("\n## ", "\n### ").lstrip("\n"))
-    if args.compare is not None:
-        other = json.loads((args.compare / "results.json").read_text())["rows"]
+    if other is not None:
         lines += ["", *compare_section(rows, other)]
     lines += ["", "## Plots", ""]
     for png in pictures:
@@ -161,4 +183,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -6,6 +6,7 @@ The anchor maps are not ours to commit, so the pictures go to a local folder.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from .pipeline import extract
@@ -14,20 +15,29 @@ from .render import overlay, write_png
 CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "maps"
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--anchors", type=Path, required=True, help="patrolling_sim anchor folder")
     ap.add_argument("-o", "--output", type=Path, default=Path("out/figures"))
     args = ap.parse_args(argv)
+    maps = sorted((args.anchors / "maps").glob("*/*.yaml"))
+    if not maps:
+        print(
+            f"extraction.figures: error: no maps under {args.anchors / 'maps'} "
+            "(expected <name>/<name>.yaml: patrolling_sim's anchor folder)",
+            file=sys.stderr,
+        )
+        return 2
     args.output.mkdir(parents=True, exist_ok=True)
-    for yaml_path in sorted((args.anchors / "maps").glob("*/*.yaml")):
+    for yaml_path in maps:
         name = yaml_path.stem
         config = CONFIGS / f"{name}.yaml"
         ex = extract(yaml_path, config if config.is_file() else None)
         out = args.output / f"{name}-graph.png"
         write_png(out, overlay(ex.grid.classes, ex.graph, ex.skeleton))
         print(f"{out}: {ex.graph.n_vertices} vertices, {ex.graph.n_edges} edges")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -59,9 +59,10 @@ def test_grid_rows_and_reports(tmp_path):
     # docs/baselines.md is made from such a folder
     from agents.publish import main as publish
 
-    publish(
+    code = publish(
         [str(tmp_path), "--compare", str(tmp_path), "-o", str(tmp_path / "doc" / "baselines.md")]
     )
+    assert code == 0
     doc = (tmp_path / "doc" / "baselines.md").read_text()
     assert (
         "RAND has the highest mean AGI in" in doc
@@ -208,3 +209,25 @@ def test_learned_policy_plugs_in(tmp_path):
         evaluate(
             ["lab"], [2], [f"ppo:{tmp_path / 'missing.zip'}"], seeds=1, horizon=60, progress=False
         )
+
+
+@pytest.mark.parametrize("content", [None, "{", '{"rows": []}'])
+def test_publish_bad_folder_one_line_exit_2(tmp_path, capfd, content):
+    from agents.publish import main as publish
+
+    if content is not None:
+        (tmp_path / "results.json").write_text(content)
+        (tmp_path / "results.md").write_text("# results\n")
+    out = tmp_path / "doc" / "baselines.md"
+    assert publish([str(tmp_path), "-o", str(out)]) == 2
+    err = capfd.readouterr().err
+    assert err.startswith("agents.publish: error: ") and len(err.strip().splitlines()) == 1
+    assert not out.exists() and not (tmp_path / "doc").exists()
+
+
+def test_figures_without_anchor_maps_one_line_exit_2(tmp_path, capfd):
+    from extraction.figures import main as figures
+
+    assert figures(["--anchors", str(tmp_path), "-o", str(tmp_path / "figs")]) == 2
+    assert "no maps under" in capfd.readouterr().err
+    assert not (tmp_path / "figs").exists()
