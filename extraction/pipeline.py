@@ -278,15 +278,11 @@ def extract(source, config=None, **params) -> Extraction:
     skel = topology.split_loops(skel)
     # before subdivision, so that a twin vertex can stand on a route pixel next to its junction
     try:
-        skel = topology.split_crowded(skel, free)
+        skel = topology.split_crowded(skel, free, skeleton)
     except ExtractionError as exc:
         raise ExtractionError(f"{grid.source}: {exc}") from None
     if p.max_edge_length_m is not None:
         skel = topology.subdivide(skel, p.max_edge_length_m / res)
-    # a twin with no free route pixel near its junction stands on a free pixel near it,
-    # joined by a new stretch of skeleton
-    for branch in skel.branches:
-        skeleton[branch.path[:, 1], branch.path[:, 0]] = True
     graph = topology.to_graph(skel, grid.info, p.direction_lookahead)
     if p.robot_close and robot_px is not None:
         _check_robot_close(skeleton, dist, robot_px, grid.source)

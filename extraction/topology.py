@@ -437,42 +437,32 @@ def _reroute_from(start: tuple[int, int], route: np.ndarray, cluster: np.ndarray
 
 
 def _free_spot(
-    origin: tuple[int, int], taken: set, free: np.ndarray | None, reach: int = 3
+    origin: tuple[int, int], taken: set, free: np.ndarray | None
 ) -> tuple[tuple[int, int] | None, np.ndarray | None]:
-    """The nearest pixel (8-connected steps over ``free`` pixels that are not ``taken``,
-    at most ``reach``) from ``origin``, and the pixel path to it; (None, None) if none."""
-    steps = [(dc, dr) for dc in (-1, 0, 1) for dr in (-1, 0, 1) if dc or dr]
-    came: dict[tuple[int, int], tuple[int, int] | None] = {origin: None}
-    frontier = [origin]
-    for _ in range(reach):
-        nxt = []
-        for x, y in frontier:
-            for dc, dr in steps:
-                q = (x + dc, y + dr)
-                if q in came or q in taken:
-                    continue
-                if free is not None and not (
-                    0 <= q[1] < free.shape[0] and 0 <= q[0] < free.shape[1] and free[q[1], q[0]]
-                ):
-                    continue
-                came[q] = (x, y)
-                nxt.append(q)
-        if nxt:
-            path = [nxt[0]]
-            while came[path[-1]] is not None:
-                path.append(came[path[-1]])
-            return nxt[0], np.asarray(path[::-1], dtype=np.int64)
-        frontier = nxt
+    """The first 8-neighbour of ``origin`` that is ``free`` (any, on the map, if ``free`` is
+    None) and not ``taken``, and the link ``[origin, it]``; (None, None) if there is none."""
+    for dc in (-1, 0, 1):
+        for dr in (-1, 0, 1):
+            q = (origin[0] + dc, origin[1] + dr)
+            if not (dc or dr) or q in taken:
+                continue
+            if free is None or (
+                0 <= q[1] < free.shape[0] and 0 <= q[0] < free.shape[1] and free[q[1], q[0]]
+            ):
+                return q, np.array([origin, q], dtype=np.int64)
     return None, None
 
 
-def split_crowded(sk: Skeleton, free: np.ndarray | None = None) -> Skeleton:
+def split_crowded(
+    sk: Skeleton, free: np.ndarray | None = None, skeleton: np.ndarray | None = None
+) -> Skeleton:
     """Give a vertex with more than 8 branches a twin a pixel or few away, joined by a
     short edge (repeatedly, until no vertex has more than 8).
 
-    The twin stands on a moved branch's route, or failing that on the nearest ``free``
-    pixel (any pixel if ``free`` is None) that is no vertex; ExtractionError if there is
-    none within 3 px. Moved branches reach their old routes through the vertex's cluster."""
+    The twin stands on a moved branch's route (up to 3 px out), or failing that on a
+    ``free`` neighbour pixel that is no vertex (the link is drawn into ``skeleton``, if
+    given); ExtractionError if there is none. Moved branches reach their old routes
+    through the vertex's cluster."""
     deg = sk.degrees()
     if deg.max(initial=0) <= 8:
         return sk
@@ -493,8 +483,8 @@ def split_crowded(sk: Skeleton, free: np.ndarray | None = None) -> Skeleton:
         mine.sort(key=bearing)
         moved = mine[7:]
         # the twin stands on a moved branch's route, as near the vertex as a pixel that
-        # is no vertex allows (the link follows that route), or failing that on the
-        # nearest free pixel that is no vertex (the link runs over free pixels)
+        # is no vertex allows (the link follows that route), or failing that on a free
+        # neighbour pixel that is no vertex
         twin_px, link = None, None
         for k in (1, 2, 3):
             for i in moved:
@@ -511,6 +501,8 @@ def split_crowded(sk: Skeleton, free: np.ndarray | None = None) -> Skeleton:
                     f"a junction at pixel ({c}, {r}) has {deg[vid]} branches and no room for "
                     "the vertices they need; is the map a mesh of specks? raise speck_area_m2"
                 )
+            if skeleton is not None:  # the link is a new stretch of skeleton
+                skeleton[link[:, 1], link[:, 0]] = True
         taken.add(twin_px)
         t = len(positions)
         positions.append(twin_px)
@@ -520,7 +512,7 @@ def split_crowded(sk: Skeleton, free: np.ndarray | None = None) -> Skeleton:
             route = _reroute_from(twin_px, branches[i].route_from(vid), way)
             branches[i] = Branch(t, branches[i].other_end(vid), route)
         branches.append(Branch(vid, t, np.asarray(link, dtype=np.int64)))
-    return split_crowded(Skeleton(positions, branches, pixels), free)
+    return split_crowded(Skeleton(positions, branches, pixels), free, skeleton)
 
 
 def to_graph(sk: Skeleton, map_info: MapInfo, direction_lookahead: int = 5) -> TopoGraph:
