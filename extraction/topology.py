@@ -110,26 +110,41 @@ def detect_vertices(skeleton: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return label, reps
 
 
+def _breadth_first(start, neighbours, goal=None) -> tuple[dict, dict]:
+    """Where each node reached from ``start`` was reached from (``start``: None) and its
+    depth, visiting ``neighbours(node)`` level by level; stops once ``goal`` is reached."""
+    came = {start: None}
+    depth = {start: 0}
+    frontier = [start]
+    while frontier and goal not in came:
+        nxt = []
+        for p in frontier:
+            for q in neighbours(p):
+                if q not in came:
+                    came[q] = p
+                    depth[q] = depth[p] + 1
+                    nxt.append(q)
+        frontier = nxt
+    return came, depth
+
+
+def _walk_back(came: dict, node) -> list:
+    """The nodes from the search's start to ``node`` (``came`` from :func:`_breadth_first`)."""
+    path = [node]
+    while came[path[-1]] is not None:
+        path.append(came[path[-1]])
+    return path[::-1]
+
+
 def _cluster_route(label: np.ndarray, w: int, start: int, goal: int) -> np.ndarray:
     """Flat indices of a shortest 8-connected route from ``start`` to ``goal`` through
     the pixels of their vertex cluster (flat ``label`` of a padded image ``w`` wide)."""
     vid = label[start]
     steps = [dr * w + dc for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
-    came = {int(start): -1}
-    frontier = [int(start)]
-    while frontier and goal not in came:
-        nxt = []
-        for p in frontier:
-            for d in steps:
-                q = p + d
-                if q not in came and label[q] == vid:
-                    came[q] = p
-                    nxt.append(q)
-        frontier = nxt
-    route = [int(goal)]
-    while came[route[-1]] != -1:
-        route.append(came[route[-1]])
-    return np.asarray(route[::-1], dtype=np.int64)
+    came, _ = _breadth_first(
+        int(start), lambda p: (p + d for d in steps if label[p + d] == vid), int(goal)
+    )
+    return np.asarray(_walk_back(came, int(goal)), dtype=np.int64)
 
 
 def trace_branches(
@@ -412,27 +427,17 @@ def _reroute_from(start: tuple[int, int], route: np.ndarray, cluster: np.ndarray
         allowed = set(nearby) | set(near) | {start}
         if avoid_vertex:
             allowed.discard(tuple(route[0].tolist()))
-        came: dict[tuple[int, int], tuple[int, int] | None] = {start: None}
-        depth = {start: 0}
-        frontier = [start]
-        while frontier:
-            nxt = []
-            for c, r in frontier:
-                for dc, dr in steps:
-                    q = (c + dc, r + dr)
-                    if q in allowed and q not in came:
-                        came[q] = (c, r)
-                        depth[q] = depth[(c, r)] + 1
-                        nxt.append(q)
-            frontier = nxt
+
+        def neighbours(p, allowed=allowed):
+            return (q for dc, dr in steps if (q := (p[0] + dc, p[1] + dr)) in allowed)
+
+        came, depth = _breadth_first(start, neighbours)
         # where to join: fewest steps to the join plus along the rest of the route
         joins = [(depth[q] - k, k) for k, q in enumerate(near) if q in depth]
         if joins:
             _, k = min(joins)
-            lead = [near[k]]
-            while came[lead[-1]] is not None:
-                lead.append(came[lead[-1]])
-            return _shortcut(np.asarray(lead[::-1] + tail[k + 1 :], dtype=np.int64))
+            lead = _walk_back(came, near[k])
+            return _shortcut(np.asarray(lead + tail[k + 1 :], dtype=np.int64))
     raise RuntimeError(f"no way from {start} onto a route that leaves {tuple(route[0])}")
 
 
