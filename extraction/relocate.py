@@ -162,13 +162,9 @@ class _Relocator:
         return True
 
     def _drop_loose_cluster(self, vid: int) -> None:
-        """Forget the pixels of ``vid``'s cluster that no route needs any more (every
-        route leaves its representative pixel for an 8-neighbour)."""
+        """Forget the pixels of ``vid``'s cluster other than its representative; those that
+        no route passes through leave the skeleton."""
         rep = np.asarray(self.positions[vid])
-        for i in self.at(vid):
-            route = self.route_from(i, vid)
-            if len(route) > 1 and np.abs(route[1] - rep).max() > 1:
-                return
         loose = self.pixels[vid][(self.pixels[vid] != rep).any(axis=1)]
         np.subtract.at(self.coverage, (loose[:, 1], loose[:, 0]), 1)
         gone = loose[self.coverage[loose[:, 1], loose[:, 0]] == 0]
