@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-from extraction.yamlio import read_mapping, unknown_key
+from extraction.yamlio import finite_number, is_integer, read_mapping, unknown_key
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,23 +40,18 @@ DEFAULT_KEYS = ("seeds", "horizon", "warmup", "speed")
 
 
 def _check_suite_value(key: str, value, where: str) -> None:
-    def is_int(v) -> bool:
-        return isinstance(v, int) and not isinstance(v, bool)
-
     if key in ("maps", "policies"):
         if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
             raise ValueError(f"{where}: {key} must be a list of names or paths, got {value!r}")
     elif key == "agents":
-        if not (isinstance(value, list) and value and all(is_int(v) and v > 0 for v in value)):
+        if not (isinstance(value, list) and value and all(is_integer(v) and v > 0 for v in value)):
             raise ValueError(f"{where}: agents must be a list of team sizes >= 1, got {value!r}")
     elif key == "seeds":
-        if not (is_int(value) and value > 0):
+        if not (is_integer(value) and value > 0):
             raise ValueError(
                 f"{where}: seeds must be an integer >= 1 (runs seeds 0..N-1), got {value!r}"
             )
-    elif not (
-        isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    ):
+    elif not finite_number(value):
         raise ValueError(f"{where}: {key} must be a number, got {value!r}")
 
 

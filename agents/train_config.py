@@ -10,11 +10,10 @@ YAML is never evaluated: ``policy_kwargs.activation_fn`` is a name from
 from __future__ import annotations
 
 import inspect
-import math
 import re
 from pathlib import Path
 
-from extraction.yamlio import read_mapping, unknown_key
+from extraction.yamlio import finite_number, is_integer, read_mapping, unknown_key
 
 DEFAULTS = {
     "seed": 0,
@@ -49,14 +48,6 @@ _OPTIONAL_POSITIVE = ("clip_range_vf", "target_kl")
 _BOOLS = ("normalize_advantage",)
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def _block(doc: dict, name: str, path: Path) -> dict:
     value = doc.get(name)
     if value is None:
@@ -80,9 +71,9 @@ def _check_defaults(d: dict, where: str) -> None:
     if d["vec_env"] not in ("dummy", "subproc"):
         raise ValueError(f"{where}: vec_env must be dummy or subproc, got {d['vec_env']!r}")
     for key in ("total_timesteps", "n_envs", "checkpoint_every"):
-        if not _is_int(d[key]) or d[key] < 1:
+        if not is_integer(d[key]) or d[key] < 1:
             raise ValueError(f"{where}: {key} must be a positive integer, got {d[key]!r}")
-    if not _is_int(d["seed"]) or d["seed"] < 0:
+    if not is_integer(d["seed"]) or d["seed"] < 0:
         raise ValueError(f"{where}: seed must be an integer >= 0, got {d['seed']!r}")
     device = d["device"]
     if not isinstance(device, str) or not re.fullmatch(r"cpu|auto|cuda(:\d+)?|mps", device):
@@ -93,7 +84,7 @@ def _check_defaults(d: dict, where: str) -> None:
 
 def _check_net_arch(arch, where: str) -> None:
     def layers(value) -> bool:
-        return isinstance(value, list) and all(_is_int(n) and n > 0 for n in value)
+        return isinstance(value, list) and all(is_integer(n) and n > 0 for n in value)
 
     if layers(arch):
         return
@@ -115,18 +106,18 @@ def _check_ppo(ppo: dict, where: str) -> None:
         raise ValueError(f"{where}: policy must be a policy name, got {ppo['policy']!r}")
     for key, value in ppo.items():
         bad = None
-        if key in _POSITIVE_INTS and not (_is_int(value) and value > 0):
+        if key in _POSITIVE_INTS and not (is_integer(value) and value > 0):
             bad = "a positive integer"
-        elif key in _POSITIVE and not (_is_number(value) and value > 0):
+        elif key in _POSITIVE and not (finite_number(value) and value > 0):
             bad = "a number > 0"
-        elif key in _NON_NEGATIVE and not (_is_number(value) and value >= 0):
+        elif key in _NON_NEGATIVE and not (finite_number(value) and value >= 0):
             bad = "a number >= 0"
-        elif key in _UNIT_INTERVAL and not (_is_number(value) and 0 < value <= 1):
+        elif key in _UNIT_INTERVAL and not (finite_number(value) and 0 < value <= 1):
             bad = "a number in (0, 1]"
         elif (
             key in _OPTIONAL_POSITIVE
             and value is not None
-            and not (_is_number(value) and value > 0)
+            and not (finite_number(value) and value > 0)
         ):
             bad = "a number > 0 or null"
         elif key in _BOOLS and not isinstance(value, bool):

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-import numbers
 import os
 import struct
 from dataclasses import dataclass
@@ -13,7 +11,7 @@ import cv2
 import numpy as np
 
 from .graph import MapInfo
-from .yamlio import read_mapping
+from .yamlio import finite_number, finite_xy, read_mapping
 
 FREE, UNKNOWN, OCCUPIED = 0, 1, 2
 
@@ -205,15 +203,6 @@ def _check_pixels(shape: tuple[int, ...], source: str) -> None:
         )
 
 
-def finite_number(value) -> bool:
-    """True for a real number (not a bool) that is neither NaN nor infinite."""
-    return (
-        isinstance(value, numbers.Real)
-        and not isinstance(value, (bool, np.bool_))
-        and math.isfinite(value)
-    )
-
-
 def _number(doc: dict, key: str, path: Path, default=None) -> float:
     if key not in doc:
         if default is None:
@@ -247,11 +236,7 @@ def read_map_yaml(path: str | os.PathLike, image: str | None = None) -> tuple[Pa
     if resolution <= 0:
         raise MapLoadError(f"{path}: field 'resolution' must be > 0, got {resolution}")
     origin = doc.get("origin", [0.0, 0.0, 0.0])
-    if (
-        not isinstance(origin, (list, tuple))
-        or len(origin) < 2
-        or not all(finite_number(o) for o in origin[:2])
-    ):
+    if not finite_xy(origin):
         raise MapLoadError(f"{path}: field 'origin' must be a list [x, y, yaw], got {origin!r}")
     negate = doc.get("negate", 0)
     if negate not in (0, 1, True, False):
@@ -332,11 +317,7 @@ def load_map(
         if value is not None:
             meta[key] = value
     if origin is not None:
-        if (
-            not isinstance(origin, (list, tuple, np.ndarray))
-            or len(origin) < 2
-            or not all(finite_number(o) for o in origin[:2])
-        ):
+        if not finite_xy(origin, (list, tuple, np.ndarray)):
             raise MapLoadError(f"{label}: origin must be [x, y] finite numbers, got {origin!r}")
         meta["origin"] = (float(origin[0]), float(origin[1]))
     if not (finite_number(meta["resolution"]) and meta["resolution"] > 0):

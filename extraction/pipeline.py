@@ -14,10 +14,10 @@ from . import skeleton as sk_stage
 from . import topology
 from .dead_ends import extend_dead_ends
 from .graph import TopoGraph
-from .load import FREE, UNKNOWN, GridMap, finite_number, load_map
+from .load import FREE, UNKNOWN, GridMap, load_map
 from .relocate import relocate_junctions
 from .skeleton import ExtractionError
-from .yamlio import did_you_mean, read_mapping
+from .yamlio import did_you_mean, finite_xy, read_mapping
 
 
 @dataclass
@@ -166,11 +166,7 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         )
     for name in ("robot_loc", "origin"):
         value = getattr(p, name)
-        if value is not None and (
-            not isinstance(value, (list, tuple))
-            or len(value) < 2
-            or not all(finite_number(v) for v in value[:2])
-        ):
+        if value is not None and not finite_xy(value):
             raise ValueError(f"{source(name)}: '{name}' must be [x, y] in metres, got {value!r}")
     if p.keep == "robot" and p.robot_loc is None:
         raise ValueError(f"{source('keep')}: keep: robot needs robot_loc: [x, y]")

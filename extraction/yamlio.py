@@ -1,12 +1,15 @@
 """Reading YAML files that must hold a mapping, with one-line errors naming the file;
-did-you-mean hints for unknown names."""
+did-you-mean hints for unknown names; the type tests their values are checked with."""
 
 from __future__ import annotations
 
 import difflib
+import math
+import numbers
 import os
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 
@@ -36,3 +39,22 @@ def unknown_key(where: str, key: str, known) -> ValueError:
     """A ValueError for an unknown key, with a did-you-mean and the known keys."""
     hint = did_you_mean(key, known)
     return ValueError(f"{where}: unknown key '{key}'{hint} (known: {', '.join(known)})")
+
+
+def is_integer(value) -> bool:
+    """True for an int that is not a bool."""
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def finite_number(value) -> bool:
+    """True for a real number (not a bool) that is neither NaN nor infinite."""
+    return (
+        isinstance(value, numbers.Real)
+        and not isinstance(value, (bool, np.bool_))
+        and math.isfinite(value)
+    )
+
+
+def finite_xy(value, kinds: tuple[type, ...] = (list, tuple)) -> bool:
+    """True for a sequence of the given ``kinds`` whose first two items are finite numbers."""
+    return isinstance(value, kinds) and len(value) >= 2 and all(map(finite_number, value[:2]))
