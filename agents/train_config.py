@@ -40,12 +40,28 @@ TOP_KEYS = ("defaults", "env", "ppo", "description")
 SET_BY_TRAIN = ("env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
 #: policy_kwargs.activation_fn names -> torch.nn class names
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU", "leaky_relu": "LeakyReLU"}
-_POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs")
-_POSITIVE = ("learning_rate", "clip_range")
-_NON_NEGATIVE = ("ent_coef", "vf_coef", "max_grad_norm")
-_UNIT_INTERVAL = ("gamma", "gae_lambda")
-_OPTIONAL_POSITIVE = ("clip_range_vf", "target_kl")
-_BOOLS = ("normalize_advantage",)
+#: ppo keys whose values are checked: (what they must be, the test)
+_PPO_RULES = {
+    **dict.fromkeys(
+        ("n_steps", "batch_size", "n_epochs"),
+        ("a positive integer", lambda v: is_integer(v) and v > 0),
+    ),
+    **dict.fromkeys(
+        ("learning_rate", "clip_range"), ("a number > 0", lambda v: finite_number(v) and v > 0)
+    ),
+    **dict.fromkeys(
+        ("ent_coef", "vf_coef", "max_grad_norm"),
+        ("a number >= 0", lambda v: finite_number(v) and v >= 0),
+    ),
+    **dict.fromkeys(
+        ("gamma", "gae_lambda"), ("a number in (0, 1]", lambda v: finite_number(v) and 0 < v <= 1)
+    ),
+    **dict.fromkeys(
+        ("clip_range_vf", "target_kl"),
+        ("a number > 0 or null", lambda v: v is None or (finite_number(v) and v > 0)),
+    ),
+    "normalize_advantage": ("true or false", lambda v: isinstance(v, bool)),
+}
 
 
 def _block(doc: dict, name: str, path: Path) -> dict:
@@ -105,25 +121,8 @@ def _check_ppo(ppo: dict, where: str) -> None:
     if not isinstance(ppo["policy"], str):
         raise ValueError(f"{where}: policy must be a policy name, got {ppo['policy']!r}")
     for key, value in ppo.items():
-        bad = None
-        if key in _POSITIVE_INTS and not (is_integer(value) and value > 0):
-            bad = "a positive integer"
-        elif key in _POSITIVE and not (finite_number(value) and value > 0):
-            bad = "a number > 0"
-        elif key in _NON_NEGATIVE and not (finite_number(value) and value >= 0):
-            bad = "a number >= 0"
-        elif key in _UNIT_INTERVAL and not (finite_number(value) and 0 < value <= 1):
-            bad = "a number in (0, 1]"
-        elif (
-            key in _OPTIONAL_POSITIVE
-            and value is not None
-            and not (finite_number(value) and value > 0)
-        ):
-            bad = "a number > 0 or null"
-        elif key in _BOOLS and not isinstance(value, bool):
-            bad = "true or false"
-        if bad:
-            raise ValueError(f"{where}: {key} must be {bad}, got {value!r}")
+        if key in _PPO_RULES and not _PPO_RULES[key][1](value):
+            raise ValueError(f"{where}: {key} must be {_PPO_RULES[key][0]}, got {value!r}")
     kwargs = ppo.get("policy_kwargs")
     if kwargs is None:
         return
