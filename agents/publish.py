@@ -120,8 +120,8 @@ def compare_section(rows: list[dict], other: list[dict]) -> list[str]:
     return out
 
 
-def _read_results(folder: Path, name: str = "results.json") -> dict:
-    path = folder / name
+def _read_results(folder: Path) -> dict:
+    path = folder / "results.json"
     if not path.is_file():
         raise ValueError(f"{path}: no such file; is {folder} a topo-eval output folder?")
     try:

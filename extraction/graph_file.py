@@ -105,7 +105,7 @@ class _GraphFileParser:
             edges = pair_slots(vertices)
         except ValueError as exc:
             raise self.error(str(exc)) from None
-        uneven = [
+        costs = [
             (
                 e.u,
                 e.v,
@@ -113,9 +113,8 @@ class _GraphFileParser:
                 vertices[e.v].neighbors[e.slot_v].weight_px,
             )
             for e in edges
-            if vertices[e.u].neighbors[e.slot_u].weight_px
-            != vertices[e.v].neighbors[e.slot_v].weight_px
         ]
+        uneven = [c for c in costs if c[2] != c[3]]
         if uneven:
             u, v, a, b = uneven[0]
             warnings.warn(
