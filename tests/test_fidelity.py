@@ -186,3 +186,62 @@ def test_compare_on_hand_built_graphs():
     ours = build_graph(p, [(i, i + 1, route(p[i], p[i + 1])) for i in range(3)], wider)
     f = compare(ours, ref)
     assert (f.matched_vertices, f.matched_edges, f.joined_edges) == (3, 2, 2)
+
+
+def _shipped_picture(folder: Path, ref) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """patrolling_sim's ``<name>-graph.png``: its red drawing and blue vertex dots.
+
+    Returns the red mask with the dots cut out, the per-axis fit (scale, offset) from
+    map pixels to picture pixels (fitted on the dots' centres), the dots' radius
+    (picture px) and each shipped vertex's distance to its dot under the fit."""
+    image = cv2.imread(str(folder / f"{folder.name}-graph.png")).astype(int)
+    blue_c, green_c, red_c = image[..., 0], image[..., 1], image[..., 2]
+    blue = ((blue_c > 150) & (red_c < 120) & (green_c < 120)).astype(np.uint8)
+    _, _, stats, centres = cv2.connectedComponentsWithStats(blue, connectivity=8)
+    big = stats[1:, cv2.CC_STAT_AREA] > 80
+    dots = centres[1:][big]
+    radius = float(np.sqrt(np.median(stats[1:, cv2.CC_STAT_AREA][big]) / np.pi))
+    pos = ref.positions_px()
+    fit = np.array([[image.shape[1] / ref.map.width, 0.0], [image.shape[0] / ref.map.height, 0.0]])
+    for _ in range(4):
+        predicted = pos * fit[:, 0] + fit[:, 1]
+        nearest = dots[np.argmin(np.linalg.norm(predicted[:, None] - dots[None], axis=2), axis=1)]
+        for axis in (0, 1):
+            fit[axis] = np.polyfit(pos[:, axis], nearest[:, axis], 1)
+    residuals = np.linalg.norm(pos * fit[:, 0] + fit[:, 1] - nearest, axis=1)
+    red = (red_c > 150) & (green_c < 150) & (blue_c < 150)
+    red &= cv2.dilate(blue, np.ones((3, 3), np.uint8)) == 0
+    return red, fit, radius, residuals
+
+
+def test_example_picture_draws_the_two_14_16_edges_unequal(anchors_dir, extractions):
+    """example's shipped graph lists both edges between 14 and 16 (the two ways round
+    the box) at 139 px; patrolling_sim's own picture of it draws them round the box,
+    one about 139 px long and the other a third of that, so no graph of ours can
+    match both weights (the 15 % band)."""
+    from skimage.morphology import skeletonize
+
+    ref = extractions["example"][1]
+    red, fit, radius, residuals = _shipped_picture(anchors_dir / "maps" / "example", ref)
+    assert np.median(residuals) < 1.0  # the picture is the graph, scaled
+    costs = [n.weight_px for n in ref.vertices[14].neighbors if n.id == 16]
+    assert costs == [139, 139]
+    lines = skeletonize(red)
+    n, labels = cv2.connectedComponents(lines.astype(np.uint8), connectivity=8)
+    # the drawing's pieces inside the box's room, clear of the 10-14 edge to its west
+    room = (
+        slice(int(52 * fit[1, 0] + fit[1, 1]), int(100 * fit[1, 0] + fit[1, 1])),
+        slice(int(125 * fit[0, 0] + fit[0, 1]), int(202 * fit[0, 0] + fit[0, 1])),
+    )
+    inside = np.zeros_like(lines)
+    inside[room] = True
+    pieces = [k for k in range(1, n) if (labels == k).sum() > 20 and inside[labels == k].all()]
+    # visible length (map px) plus the two ends hidden under the dots
+    hidden = 2 * radius / fit[0, 0]
+    lengths = sorted((labels == k).sum() / fit[0, 0] + hidden for k in pieces)
+    REPORT.append(
+        "example: the shipped picture draws the two 14-16 edges "
+        f"{lengths[0]:.0f} and {lengths[1]:.0f} px long; the graph lists both at 139 px"
+    )
+    assert len(lengths) == 2
+    assert abs(lengths[1] - 139) <= 0.15 * 139 < 139 - lengths[0]
