@@ -12,7 +12,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write_bytes", "atomic_write_many", "atomic_write_text"]
 
 
 def _target_mode(path: Path) -> int:
@@ -27,24 +27,47 @@ def _target_mode(path: Path) -> int:
 
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically (temp file in the same directory + os.replace)."""
-    path = Path(path)
-    data = bytes(data)
-    directory = path.parent
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    atomic_write_many([(path, data)])
+
+
+def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None:
+    """Write several files all or nothing: every temporary file is written and synced
+    before the first replaces its target, so a failure (a full disk, a folder that
+    refuses writes) leaves every target as it was. Errors name the target, not the
+    temporary file."""
+    staged: list[tuple[str, Path]] = []
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp_name, _target_mode(path))
-        os.replace(tmp_name, path)
+        for target, data in files:
+            path = Path(target)
+            try:
+                fd, tmp_name = tempfile.mkstemp(
+                    prefix=f".{path.name}.", suffix=".tmp", dir=path.parent
+                )
+            except OSError as exc:
+                raise OSError(f"{path}: cannot write ({exc.strerror})") from None
+            staged.append((tmp_name, path))
+            try:
+                with os.fdopen(fd, "wb") as f:
+                    f.write(bytes(data))
+                    f.flush()
+                    os.fsync(f.fileno())
+                os.chmod(tmp_name, _target_mode(path))
+            except OSError as exc:
+                raise OSError(f"{path}: cannot write ({exc.strerror})") from None
+        for tmp_name, path in staged:
+            try:
+                os.replace(tmp_name, path)
+            except OSError as exc:
+                raise OSError(f"{path}: cannot write ({exc.strerror})") from None
     except BaseException:
-        try:
-            os.unlink(tmp_name)
-        except OSError:
-            pass
+        for tmp_name, _ in staged:
+            try:
+                os.unlink(tmp_name)
+            except OSError:
+                pass
         raise
-    _fsync_directory(directory)
+    for directory in {path.parent for _, path in staged}:
+        _fsync_directory(directory)
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str, encoding: str = "utf-8") -> None:

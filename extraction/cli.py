@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
+import warnings
 from pathlib import Path
 
 import yaml
@@ -62,34 +64,38 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str] | None = None) -> str:
     """Run the command; returns its one-line summary. Raises ValueError on bad input."""
+    from .atomic import atomic_write_many
     from .bundled import resolve_map
-    from .graph_io import SUPPORTED_SUFFIXES, save_graph
+    from .graph_io import SUPPORTED_SUFFIXES, graph_text
     from .pipeline import extract, make_params
-    from .render import overlay, write_png
+    from .render import overlay, png_bytes
 
     args = build_parser().parse_args(argv)
     if args.output.suffix.lower() not in SUPPORTED_SUFFIXES:
         raise ValueError(f"{args.output}: output must end in .graph or .json")
     if args.json is not None and args.json.suffix.lower() != ".json":
         raise ValueError(f"{args.json}: --json output must end in .json")
-    # Check every destination before writing any, so a failure leaves no partial output.
-    for out in (args.output, args.json, args.png):
-        if out is not None and not out.parent.is_dir():
-            raise ValueError(f"{out}: output folder {out.parent} does not exist")
+    if args.png is not None and args.png.suffix.lower() != ".png":
+        raise ValueError(f"{args.png}: --png output must end in .png")
     overrides = _parse_set(args.set)
     if args.resolution is not None:
         if not (math.isfinite(args.resolution) and args.resolution > 0):
             raise ValueError(f"--resolution must be a number > 0 (m/px), got {args.resolution}")
         overrides["resolution"] = args.resolution
     params = make_params(args.config, overrides_label="--set", **overrides)
-    ex = extract(resolve_map(args.map), params)
-    picture = overlay(ex.grid.classes, ex.graph, ex.skeleton) if args.png else None
-    # Everything is computed before anything is written; each write is atomic.
-    save_graph(ex.graph, args.output)
+    source = resolve_map(args.map)
+    _check_destinations(
+        [out for out in (args.output, args.json, args.png) if out is not None],
+        _input_files(source, params.image) + ([args.config] if args.config else []),
+    )
+    ex = extract(source, params)
+    # Everything is computed before anything is written, and written all or nothing.
+    files = [(args.output, graph_text(ex.graph, args.output).encode())]
     if args.json:
-        save_graph(ex.graph, args.json)
-    if picture is not None:
-        write_png(args.png, picture)
+        files.append((args.json, graph_text(ex.graph, args.json).encode()))
+    if args.png:
+        files.append((args.png, png_bytes(overlay(ex.grid.classes, ex.graph, ex.skeleton))))
+    atomic_write_many(files)
     g = ex.graph
     stages = " ".join(f"{k}={v * 1000:.0f}ms" for k, v in ex.timings.items())
     return (
@@ -98,15 +104,59 @@ def run(argv: list[str] | None = None) -> str:
     )
 
 
-def main(argv: list[str] | None = None) -> int:
+def _input_files(source: Path, image: str | None) -> list[Path]:
+    """The map file and, for a map YAML, the image it names (when they can be found)."""
+    from .load import read_map_yaml
+
+    files = [source]
+    if source.suffix.lower() in (".yaml", ".yml") and source.is_file():
+        try:
+            files.append(read_map_yaml(source, image)[0])
+        except ValueError:
+            pass  # extract() reports it
+    return files
+
+
+def _same_file(a: Path, b: Path) -> bool:
     try:
-        print(run(argv))
-    except (ValueError, OSError) as exc:
-        print(f"topo-extract: error: {exc}", file=sys.stderr)
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
+    except OSError:
+        return False
+
+
+def _check_destinations(outputs: list[Path], inputs: list[Path]) -> None:
+    """Every output can be written and is neither an input nor another output, checked
+    before anything is written so that a failure leaves no partial output."""
+    for k, out in enumerate(outputs):
+        if not out.parent.is_dir():
+            raise ValueError(f"{out}: output folder {out.parent} does not exist")
+        if out.is_dir():
+            raise ValueError(f"{out}: is a folder; give a file name")
+        if not os.access(out.parent, os.W_OK):
+            raise ValueError(f"{out}: cannot write into {out.parent} (permission denied)")
+        for other in inputs:
+            if _same_file(out, other):
+                raise ValueError(f"{out}: is an input ({other}); writing it would destroy it")
+        for other in outputs[:k]:
+            if _same_file(out, other):
+                raise ValueError(f"{out}: given for two outputs; give each its own file")
+
+
+def main(argv: list[str] | None = None) -> int:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            summary = run(argv)
+        except (ValueError, OSError) as exc:
+            summary, error = None, str(exc)
+        except MemoryError:
+            summary, error = None, "out of memory; crop or downsample the map"
+    for warning in caught:  # one line each, not Python's two with the source line
+        print(f"topo-extract: warning: {warning.message}", file=sys.stderr)
+    if summary is None:
+        print(f"topo-extract: error: {error}", file=sys.stderr)
         return 2
-    except MemoryError:
-        print("topo-extract: error: out of memory; crop or downsample the map", file=sys.stderr)
-        return 2
+    print(summary)
     return 0
 
 

@@ -86,9 +86,9 @@ import os
 from pathlib import Path
 
 from .graph import TopoGraph
-from .graph_file import read_graph_file, write_graph_file
+from .graph_file import _graph_file_text, read_graph_file, write_graph_file
 from .graph_io_common import JSON_FORMAT, JSON_VERSION, SUPPORTED_SUFFIXES, GraphFormatError
-from .graph_json import read_json, write_json
+from .graph_json import _graph_json_text, read_json, write_json
 
 __all__ = [
     "JSON_FORMAT",
@@ -98,6 +98,7 @@ __all__ = [
     "load_graph",
     "read_graph_file",
     "read_json",
+    "graph_text",
     "save_graph",
     "write_graph_file",
     "write_json",
@@ -123,6 +124,14 @@ def load_graph(path: str | os.PathLike[str]) -> TopoGraph:
     if _suffix(path) == ".graph":
         return read_graph_file(path)
     return read_json(path)
+
+
+def graph_text(graph: TopoGraph, path: str | os.PathLike[str]) -> str:
+    """The text :func:`save_graph` writes to ``path`` (format by suffix)."""
+    path = Path(path)
+    if _suffix(path) == ".graph":
+        return _graph_file_text(graph, str(path))
+    return _graph_json_text(graph, str(path))
 
 
 def save_graph(graph: TopoGraph, path: str | os.PathLike[str]) -> None:

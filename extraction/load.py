@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import struct
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,7 +55,10 @@ def classify(
     min_unknown: int | None = None,
     max_unknown: int | None = None,
 ) -> np.ndarray:
-    """Classify a greyscale image (uint8) into FREE/UNKNOWN/OCCUPIED.
+    """Classify a greyscale image into FREE/UNKNOWN/OCCUPIED.
+
+    ``grey`` is uint8, or float on the same 0..255 scale (the mean of a colour
+    pixel's channels, a 16-bit value scaled), compared without rounding.
 
     map_server's rule: p = (255 - v) / 255 (or v / 255 with negate); occupied if
     p > occupied_thresh, free if p < free_thresh, unknown otherwise. With
@@ -81,27 +85,38 @@ def classify(
             f"free_thresh={free_thresh}, occupied_thresh={occupied_thresh}: "
             "need 0 <= free_thresh <= occupied_thresh <= 1"
         )
-    # Integer thresholds on the grey value, same decisions as map_server's float test.
-    values = np.arange(256, dtype=np.float64)
+    if grey.dtype == np.uint8:
+        # a table over the 256 grey values: the same decisions as map_server's float test
+        return _classes_of(
+            np.arange(256, dtype=np.float64), negate, occupied_thresh, free_thresh, mode
+        )[grey]
+    return _classes_of(
+        grey.astype(np.float64, copy=False), negate, occupied_thresh, free_thresh, mode
+    )
+
+
+def _classes_of(values: np.ndarray, negate, occupied_thresh, free_thresh, mode) -> np.ndarray:
     if mode == "raw":
-        p = np.where(values <= 100, values / 100.0, np.nan)
+        with np.errstate(invalid="ignore"):
+            p = np.where(values <= 100, values / 100.0, np.nan)
     else:
         p = values / 255.0 if negate else (255.0 - values) / 255.0
-    table = np.full(256, UNKNOWN, dtype=np.uint8)
-    table[p > occupied_thresh] = OCCUPIED
-    table[p < free_thresh] = FREE
-    return table[grey]
+    out = np.full(values.shape, UNKNOWN, dtype=np.uint8)
+    out[p > occupied_thresh] = OCCUPIED
+    out[p < free_thresh] = FREE
+    return out
 
 
-def _header_size(head: bytes) -> tuple[int, int, int] | None:
-    """(width, height, file bytes needed or 0 if unknown) from a PNG or PNM header, else None.
+def _header_size(head: bytes) -> tuple[int, int, int, int] | None:
+    """(width, height, file bytes needed or 0 if unknown, PNM maxval or 0) from a PNG or PNM
+    header, else None.
 
     Read before decoding, so that a small file claiming a huge image (a PNG of
     zeros compresses ~1000:1) is refused without allocating it.
     """
     if head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR" and len(head) >= 24:
         width, height = struct.unpack(">II", head[16:24])
-        return width, height, 0
+        return width, height, 0, 0
     if len(head) < 2 or head[:1] != b"P" or head[1:2] not in (b"1", b"2", b"3", b"4", b"5", b"6"):
         return None
     kind, values, i = head[1:2], [], 2
@@ -124,7 +139,8 @@ def _header_size(head: bytes) -> tuple[int, int, int] | None:
     sample = 1 if kind in b"4" or values[-1] < 256 else 2
     pixel_bytes = {b"4": ((width + 7) // 8) * height, b"5": width * height * sample}
     pixel_bytes[b"6"] = 3 * width * height * sample
-    return width, height, (i + 1 + pixel_bytes[kind]) if kind in pixel_bytes else 0
+    needed = (i + 1 + pixel_bytes[kind]) if kind in pixel_bytes else 0
+    return width, height, needed, 0 if kind in b"14" else values[-1]
 
 
 def _decode_png(data: np.ndarray, path: Path) -> np.ndarray:
@@ -138,23 +154,25 @@ def _decode_png(data: np.ndarray, path: Path) -> np.ndarray:
             im.load()
             if im.mode in ("I;16", "I;16B", "I"):
                 arr = np.asarray(im, dtype=np.uint16 if im.mode.startswith("I;16") else np.int32)
-                return (
-                    (np.clip(arr, 0, 65535).astype(np.float64) * 255.0 / 65535.0)
-                    .round()
-                    .astype(np.uint8)
-                )
+                return np.clip(arr, 0, 65535).astype(np.uint16)
             if im.mode not in ("L", "RGB", "RGBA", "LA"):
                 im = im.convert("RGBA" if "transparency" in im.info else "RGB")
             arr = np.asarray(im)
     except Exception as exc:  # Pillow raises OSError, SyntaxError, ValueError, ...
         raise MapLoadError(f"{path}: damaged PNG ({exc})") from None
-    if arr.ndim == 3:
-        arr = arr[:, :, ::-1] if arr.shape[2] in (3, 4) else arr  # RGB(A) -> BGR(A) like cv2
-    return np.ascontiguousarray(arr)
+    return np.ascontiguousarray(arr)  # RGB(A) or LA: alpha last, as in cv2's BGRA
 
 
-def _read_image(path: Path) -> np.ndarray:
-    """Greyscale uint8 of an image file (colour -> mean of channels, as map_server)."""
+def _read_image(path: Path, mode: str = "trinary") -> np.ndarray:
+    """Greyscale of an image file as map_server reads it: uint8, or float on the 0..255
+    scale where the value is not a whole grey level (a colour mean, a 16-bit sample).
+
+    Colour pixels take the mean of their channels; an alpha channel (opacity) counts
+    as one more channel in ``trinary`` mode and is left out otherwise, as in
+    map_server (ROS 1 and nav2). PNM samples are scaled by the header's maxval.
+    """
+    if path.is_dir():
+        raise MapLoadError(f"{path}: is a folder, not an image file")
     if not path.is_file():
         raise MapLoadError(f"{path}: no such image file")
     if path.stat().st_size == 0:
@@ -163,8 +181,9 @@ def _read_image(path: Path) -> np.ndarray:
         raise MapLoadError(f"{path}: {path.stat().st_size} bytes is too large for a map")
     data = np.fromfile(str(path), dtype=np.uint8)
     header = _header_size(data[:4096].tobytes())
+    maxval = 0
     if header is not None:
-        width, height, needed = header
+        width, height, needed, maxval = header
         if width * height > MAX_PIXELS:
             raise MapLoadError(
                 f"{path}: {width}x{height} px exceeds the limit of {MAX_PIXELS} px; "
@@ -181,16 +200,31 @@ def _read_image(path: Path) -> np.ndarray:
         img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
     if img is None:
         raise MapLoadError(f"{path}: not a readable image (expected PGM, PNG, ...)")
-    if img.dtype != np.uint8:
-        img = (
-            (img.astype(np.float64) * 255.0 / float(np.iinfo(img.dtype).max))
-            .round()
-            .astype(np.uint8)
-        )
+    full_scale = maxval or (255 if img.dtype == np.uint8 else float(np.iinfo(img.dtype).max))
     if img.ndim == 3:
-        channels = img[:, :, :3] if img.shape[2] >= 3 else img[:, :, :1]
-        img = channels.mean(axis=2).round().astype(np.uint8)
-    return img
+        channels = img.shape[2]
+        colour = img[:, :, : 3 if channels >= 3 else 1].astype(np.float32)
+        total = colour.sum(axis=2) * (3.0 if channels < 3 else 1.0)
+        count = 3
+        if channels in (2, 4) and mode == "trinary":
+            total += img[:, :, -1]
+            count = 4
+            warnings.warn(
+                f"{path}: its alpha channel is averaged into the grey, as map_server does in "
+                "trinary mode (an opaque grey 205 then reads as free); a map YAML with "
+                "mode: scale leaves it out",
+                UserWarning,
+                stacklevel=3,
+            )
+        grey = total * np.float32(255.0 / (count * full_scale))
+    elif full_scale != 255:
+        grey = img.astype(np.float32) * np.float32(255.0 / full_scale)
+    else:
+        return img
+    whole = np.rint(grey)
+    if np.array_equal(whole, grey):  # whole grey levels: the uint8 table path
+        return whole.astype(np.uint8)
+    return grey
 
 
 def _check_pixels(shape: tuple[int, ...], source: str) -> None:
@@ -245,6 +279,8 @@ def read_map_yaml(path: str | os.PathLike, image: str | None = None) -> tuple[Pa
     if mode not in ("trinary", "scale", "raw"):
         raise MapLoadError(f"{path}: field 'mode' must be trinary, scale or raw, got {mode!r}")
     image_path = Path(name) if os.path.isabs(name) else path.parent / name
+    if image_path.is_dir():
+        raise MapLoadError(f"{path}: field 'image' names {image_path}, a folder, not an image")
     if not image_path.is_file():
         raise MapLoadError(f"{path}: field 'image' names {image_path}, which does not exist")
     meta = {
@@ -296,6 +332,11 @@ def load_map(
         else:
             raise MapLoadError(f"{label}: expected a bool or uint8 array, got {source.dtype}")
     else:
+        if not isinstance(source, (str, os.PathLike)):
+            raise MapLoadError(
+                "map source must be a map YAML or image path or a numpy array, "
+                f"got {type(source).__name__}"
+            )
         path = Path(os.fspath(source))
         label = str(path)
         if path.suffix.lower() in (".yaml", ".yml"):
@@ -305,7 +346,7 @@ def load_map(
             image_path = path
         else:
             raise MapLoadError(f"{path}: no such map file")
-        grey = _read_image(image_path)
+        grey = _read_image(image_path, meta["mode"])
         image_name = image_path.name
         _check_pixels(grey.shape, label)
     for key, value in (

@@ -17,7 +17,7 @@ from .graph import TopoGraph
 from .load import FREE, UNKNOWN, GridMap, load_map
 from .relocate import relocate_junctions
 from .skeleton import ExtractionError
-from .yamlio import did_you_mean, finite_xy, read_mapping
+from .yamlio import did_you_mean, finite_xy, is_integer, is_number, read_mapping
 
 
 @dataclass
@@ -121,18 +121,19 @@ def make_params(config=None, *, overrides_label: str = "extract()", **overrides)
 def _check(p: Params, source: Callable[[str], str]) -> None:
     """Check every value; ``source(name)`` says where the value of ``name`` came from."""
 
-    def number(name: str, positive=False, allow_none=False, finite=False) -> None:
+    def fail(name: str, must: str) -> ValueError:
+        return ValueError(f"{source(name)}: '{name}' must be {must}, got {getattr(p, name)!r}")
+
+    def number(name: str, positive=False, allow_none=False, finite=True) -> None:
         value = getattr(p, name)
         if value is None and allow_none:
             return
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
-            raise ValueError(f"{source(name)}: '{name}' must be a number, got {value!r}")
+        if not is_number(value) or math.isnan(value):
+            raise fail(name, "a number")
         if finite and not math.isfinite(value):
-            raise ValueError(f"{source(name)}: '{name}' must be finite, got {value}")
+            raise fail(name, "finite")
         if value < 0 or (positive and value == 0):
-            raise ValueError(
-                f"{source(name)}: '{name}' must be {'> 0' if positive else '>= 0'}, got {value}"
-            )
+            raise fail(name, "> 0" if positive else ">= 0")
 
     for name in (
         "speck_area_m2",
@@ -144,32 +145,48 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         "dead_end_extension_m",
     ):
         number(name)
-    number("max_distance", positive=True, allow_none=True)
+    number("max_distance", positive=True, allow_none=True, finite=False)
     number("max_edge_length_m", positive=True, allow_none=True)
-    number("resolution", positive=True, allow_none=True, finite=True)
-    if not isinstance(p.direction_lookahead, int) or p.direction_lookahead < 1:
-        raise ValueError(
-            f"{source('direction_lookahead')}: 'direction_lookahead' must be an integer >= 1"
-        )
+    number("resolution", positive=True, allow_none=True)
+    for name in ("occupied_thresh", "free_thresh"):
+        number(name, allow_none=True)
+        if getattr(p, name) is not None and getattr(p, name) > 1:
+            raise fail(name, "between 0 and 1")
+    for name in ("min_unknown", "max_unknown"):
+        value = getattr(p, name)
+        if value is not None and not (is_integer(value) and 1 <= value <= 254):
+            raise fail(name, "an integer grey level from 1 to 254")
+    if p.min_unknown is not None and p.max_unknown is not None and p.min_unknown > p.max_unknown:
+        raise fail("min_unknown", f"<= max_unknown ({p.max_unknown})")
+    both_thresholds = p.free_thresh is not None and p.occupied_thresh is not None
+    if both_thresholds and p.free_thresh > p.occupied_thresh:
+        raise fail("free_thresh", f"<= occupied_thresh ({p.occupied_thresh})")
+    if not (is_integer(p.direction_lookahead) and p.direction_lookahead >= 1):
+        raise fail("direction_lookahead", "an integer >= 1")
     for name in ("pruning", "robot_close", "relocate_junctions"):
-        if not isinstance(getattr(p, name), bool):
-            raise ValueError(
-                f"{source(name)}: '{name}' must be true or false, got {getattr(p, name)!r}"
-            )
+        if not isinstance(getattr(p, name), (bool, np.bool_)):
+            raise fail(name, "true or false")
+    if p.negate is not None and not (
+        isinstance(p.negate, (bool, np.bool_)) or (is_integer(p.negate) and p.negate in (0, 1))
+    ):
+        raise fail("negate", "0 or 1 (or true or false)")
+    if p.image is not None and not (isinstance(p.image, str) and p.image):
+        raise fail("image", "a file name (relative to the map YAML)")
     if p.thinning not in ("ordered", "zhang-suen"):
-        raise ValueError(
-            f"{source('thinning')}: 'thinning' must be ordered or zhang-suen, got {p.thinning!r}"
-        )
+        raise fail("thinning", "ordered or zhang-suen")
     if p.keep not in KEEP_CHOICES:
-        raise ValueError(
-            f"{source('keep')}: 'keep' must be one of {', '.join(KEEP_CHOICES)}, got {p.keep!r}"
-        )
+        raise fail("keep", f"one of {', '.join(KEEP_CHOICES)}")
     for name in ("robot_loc", "origin"):
         value = getattr(p, name)
-        if value is not None and not finite_xy(value):
-            raise ValueError(f"{source(name)}: '{name}' must be [x, y] in metres, got {value!r}")
+        if value is not None and not finite_xy(value, (list, tuple, np.ndarray)):
+            raise fail(name, "[x, y] in metres")
     if p.keep == "robot" and p.robot_loc is None:
         raise ValueError(f"{source('keep')}: keep: robot needs robot_loc: [x, y]")
+
+
+def _px(value_m: float, res: float, cap: float) -> float:
+    """Metres to pixels (``res`` m/px), at most ``cap`` (a tiny resolution cannot overflow)."""
+    return min(value_m / res, cap)
 
 
 @dataclass
@@ -212,9 +229,11 @@ def extract(source, config=None, **params) -> Extraction:
     timings["load"] = t1 - t0
 
     res = grid.info.resolution
-    px_area = res * res
+    n_px = grid.classes.size
     classes = sk_stage.clean_specks(
-        grid.classes, int(round(p.speck_area_m2 / px_area)), int(round(p.hole_area_m2 / px_area))
+        grid.classes,
+        int(round(_px(_px(p.speck_area_m2, res, n_px), res, n_px))),
+        int(round(_px(_px(p.hole_area_m2, res, n_px), res, n_px))),
     )
     free = classes == FREE
     if not free.any():
@@ -259,7 +278,7 @@ def extract(source, config=None, **params) -> Extraction:
     if p.pruning:
         is_exit = _exit_test(classes)
     skel, removed = topology.prune_spurs(
-        skel, dist, p.spur_min_m / res, p.spur_clearance_factor, is_exit=is_exit
+        skel, dist, _px(p.spur_min_m, res, n_px), p.spur_clearance_factor, is_exit=is_exit
     )
     skel = topology.merge_close_junctions(skel, dist, p.junction_merge_factor)
     skeleton = sk_stage.uncrop(thin, region, free.shape)
@@ -270,7 +289,9 @@ def extract(source, config=None, **params) -> Extraction:
     if p.dead_end_extension_m > 0:
         # within the (bled) region the skeleton was thinned in
         room = sk_stage.uncrop(region.mask, region, free.shape)
-        skel = extend_dead_ends(skel, skeleton, room, int(round(p.dead_end_extension_m / res)))
+        skel = extend_dead_ends(
+            skel, skeleton, room, int(round(_px(p.dead_end_extension_m, res, n_px)))
+        )
     skel = topology.split_loops(skel)
     # before subdivision, so that a twin vertex can stand on a route pixel next to its junction
     try:
@@ -278,7 +299,7 @@ def extract(source, config=None, **params) -> Extraction:
     except ExtractionError as exc:
         raise ExtractionError(f"{grid.source}: {exc}") from None
     if p.max_edge_length_m is not None:
-        skel = topology.subdivide(skel, p.max_edge_length_m / res)
+        skel = topology.subdivide(skel, _px(p.max_edge_length_m, res, n_px))
     graph = topology.to_graph(skel, grid.info, p.direction_lookahead)
     if p.robot_close and robot_px is not None:
         _check_robot_close(skeleton, dist, robot_px, grid.source)

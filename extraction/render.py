@@ -65,9 +65,14 @@ def overlay(
     return img
 
 
-def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
-    """Encode and write a PNG atomically."""
+def png_bytes(image: np.ndarray, path: str | os.PathLike = "picture") -> bytes:
+    """The PNG encoding of ``image`` (``path`` names it in an error)."""
     ok, data = cv2.imencode(".png", image)
     if not ok:  # pragma: no cover - cv2 failure
         raise ValueError(f"{path}: could not encode the picture as PNG")
-    atomic_write_bytes(path, data.tobytes())
+    return data.tobytes()
+
+
+def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
+    """Encode and write a PNG atomically."""
+    atomic_write_bytes(path, png_bytes(image, path))

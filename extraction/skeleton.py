@@ -5,6 +5,7 @@ Each function is pure: it takes numpy arrays and returns new ones.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cv2
@@ -12,6 +13,10 @@ import numpy as np
 
 from . import kernels
 from .load import FREE, OCCUPIED, UNKNOWN
+
+# keep="largest" warns when the region it picks is this many times smaller than one that
+# touches the image border (the building itself, on a map cropped at its walls)
+SMALL_REGION_RATIO = 10
 
 
 class ExtractionError(ValueError):
@@ -110,6 +115,16 @@ def select_region(
             if candidates.max() < 0:
                 candidates = area
             label = 1 + int(np.argmax(candidates))
+            chosen_area, border_area = int(area[label - 1]), int(area[touches].max(initial=0))
+            if chosen_area * SMALL_REGION_RATIO < border_area:
+                warnings.warn(
+                    f"the largest free region that does not touch the image border has "
+                    f"{chosen_area} px, while one touching the border has {border_area} px; "
+                    "if that one is the building (a map cropped at its walls), set keep: all "
+                    "or robot_loc",
+                    UserWarning,
+                    stacklevel=2,
+                )
         chosen = labels == label
     rows = np.flatnonzero(chosen.any(axis=1))
     cols = np.flatnonzero(chosen.any(axis=0))

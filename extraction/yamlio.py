@@ -42,17 +42,18 @@ def unknown_key(where: str, key: str, known) -> ValueError:
 
 
 def is_integer(value) -> bool:
-    """True for an int that is not a bool."""
-    return isinstance(value, int) and not isinstance(value, bool)
+    """True for an int (Python's or numpy's) that is not a bool."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def is_number(value) -> bool:
+    """True for a real number (Python's or numpy's) that is not a bool; may be NaN or inf."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def finite_number(value) -> bool:
     """True for a real number (not a bool) that is neither NaN nor infinite."""
-    return (
-        isinstance(value, numbers.Real)
-        and not isinstance(value, (bool, np.bool_))
-        and math.isfinite(value)
-    )
+    return is_number(value) and math.isfinite(value)
 
 
 def finite_xy(value, kinds: tuple[type, ...] = (list, tuple)) -> bool:

@@ -287,6 +287,67 @@ def test_bad_input_exits_2_with_one_line(capfd, tmp_path, kind):
         assert not out.exists()
 
 
+# (--set items or a config file's text, words the error line must contain)
+PARAMETER_CASES = [
+    (["occupied_thresh=[1, 2]"], "--set: 'occupied_thresh' must be a number"),
+    (["occupied_thresh=abc"], "--set: 'occupied_thresh' must be a number"),
+    (["occupied_thresh=1.5"], "'occupied_thresh' must be between 0 and 1"),
+    (["free_thresh=0.7", "occupied_thresh=0.6"], "'free_thresh' must be <= occupied_thresh"),
+    (["min_unknown=[1]"], "--set: 'min_unknown' must be an integer grey level"),
+    (["min_unknown=true"], "'min_unknown' must be an integer"),
+    (["min_unknown=100.7"], "'min_unknown' must be an integer"),
+    (["min_unknown=200", "max_unknown=100"], "'min_unknown' must be <= max_unknown"),
+    (["speck_area_m2=.inf"], "--set: 'speck_area_m2' must be finite"),
+    (["hole_area_m2=1e400"], "'hole_area_m2' must be finite"),
+    (["dead_end_extension_m=.inf"], "'dead_end_extension_m' must be finite"),
+    (["negate=abc"], "--set: 'negate' must be 0 or 1"),
+    (["negate=2"], "'negate' must be 0 or 1"),
+    (["image=5"], "--set: 'image' must be a file name"),
+    (["direction_lookahead=true"], "'direction_lookahead' must be an integer"),
+    ("max_unknown: 300\n", "p.yaml: 'max_unknown' must be an integer grey level"),
+    ("negate: maybe\n", "p.yaml: 'negate'"),
+    ("direction_lookahead: true\n", "p.yaml: 'direction_lookahead'"),
+]
+
+
+@pytest.mark.parametrize(("given", "words"), PARAMETER_CASES)
+def test_bad_parameter_values_name_the_source_and_field(capfd, tmp_path, given, words):
+    room = write_pgm(tmp_path / "room.pgm", room_image())
+    if isinstance(given, str):
+        (tmp_path / "p.yaml").write_text(given)
+        argv = [room, "--config", tmp_path / "p.yaml"]
+    else:
+        argv = [room] + [arg for item in given for arg in ("--set", item)]
+    before = set(tmp_path.iterdir())
+    code, stdout, stderr = run_main(capfd, [*argv, "-o", tmp_path / "out.graph"])
+    assert_one_error_line(code, stdout, stderr, words)
+    assert set(tmp_path.iterdir()) == before
+
+
+def test_a_tiny_resolution_cannot_overflow_the_pixel_conversions(capfd, tmp_path):
+    """1e-300 m/px makes every length in metres astronomically many pixels: they are
+    capped at the map's size (all spurs pruned, specks up to the whole map filled)."""
+    room = write_pgm(tmp_path / "room.pgm", room_image())
+    code, stdout, stderr = run_main(
+        capfd, [room, "-o", tmp_path / "o.graph", "--resolution", "1e-300"]
+    )
+    assert code == 0, stderr
+    assert load_graph(tmp_path / "o.graph").n_vertices >= 1
+
+
+def test_warnings_are_one_line_each(capfd, tmp_path):
+    """A map cropped at its walls: the summary on stdout, one warning line on stderr."""
+    image = np.zeros((30, 30), np.uint8)
+    image[0:20, :] = 254
+    image[23:27, 3:7] = 254
+    code, stdout, stderr = run_main(
+        capfd, [write_pgm(tmp_path / "cut.pgm", image), "-o", tmp_path / "o.graph"]
+    )
+    assert code == 0 and len(stdout) == 1
+    assert len(stderr) == 1 and stderr[0].startswith("topo-extract: warning: the largest free")
+    assert "keep: all" in stderr[0]
+
+
 def test_corrupt_png_body_gives_one_line(capfd, tmp_path):
     png = png_header_only(60, 60)  # IHDR for 60x60, but only one row of pixel data
     (tmp_path / "cut.png").write_bytes(png)
@@ -325,6 +386,45 @@ def test_bad_outputs_write_nothing(capfd, tmp_path, grid_map, monkeypatch, extra
     code, stdout, stderr = run_main(capfd, [grid_map, *extra])
     assert_one_error_line(code, stdout, stderr, word)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_outputs_that_are_inputs_or_each_other_are_refused(capfd, tmp_path):
+    """``--png map.png`` beside ``image: map.png`` would overwrite the map with its own
+    overlay; the same file for two outputs would keep only the last."""
+    cv2.imwrite(str(tmp_path / "map.png"), room_image())
+    (tmp_path / "map.yaml").write_text("image: map.png\nresolution: 0.05\n")
+    (tmp_path / "p.yaml").write_text("min_distance: 1\n")
+    (tmp_path / "link.png").symlink_to("map.png")
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    cases = [
+        (["--png", tmp_path / "map.png"], "is an input"),
+        (["--json", tmp_path / "p.json", "--png", tmp_path / "link.png"], "link.png: is an input"),
+        (["--config", tmp_path / "p.yaml", "--json", tmp_path / "p.yaml"], "must end in .json"),
+        (["--png", tmp_path / "o.jpg"], "must end in .png"),
+    ]
+    for extra, word in cases:
+        argv = [tmp_path / "map.yaml", "-o", tmp_path / "o.graph", *extra]
+        code, stdout, stderr = run_main(capfd, argv)
+        assert_one_error_line(code, stdout, stderr, word)
+        assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+    code, stdout, stderr = run_main(
+        capfd, [tmp_path / "map.yaml", "-o", tmp_path / "o.json", "--json", tmp_path / "o.json"]
+    )
+    assert_one_error_line(code, stdout, stderr, "given for two outputs")
+    code, stdout, stderr = run_main(
+        capfd, [tmp_path / "map.png", "-o", tmp_path / "o.graph", "--png", tmp_path / "map.png"]
+    )
+    assert_one_error_line(code, stdout, stderr, "is an input")
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+def test_a_folder_in_the_way_of_a_side_output_writes_nothing(capfd, tmp_path, grid_map):
+    (tmp_path / "side.json").mkdir()
+    code, stdout, stderr = run_main(
+        capfd, [grid_map, "-o", tmp_path / "o.graph", "--json", tmp_path / "side.json"]
+    )
+    assert_one_error_line(code, stdout, stderr, "side.json: is a folder")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["side.json"]
 
 
 def test_output_into_a_directory_path_fails_cleanly(capfd, tmp_path, grid_map):

@@ -818,6 +818,36 @@ def test_atomic_interrupt_cleans_up(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_atomic_write_many_is_all_or_nothing(tmp_path, monkeypatch):
+    """The second of two files cannot be written: the first keeps its old content, no
+    temporary file is left, and the error names the second target."""
+    first, second = tmp_path / "a.graph", tmp_path / "b.json"
+    first.write_text("old a\n")
+    real_mkstemp = atomic.tempfile.mkstemp
+    calls = []
+
+    def second_fails(*args, **kwargs):
+        calls.append(kwargs["prefix"])
+        if len(calls) == 2:
+            raise OSError(30, "Read-only file system")
+        return real_mkstemp(*args, **kwargs)
+
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", second_fails)
+    with pytest.raises(OSError, match=r"b\.json: cannot write \(Read-only file system\)"):
+        atomic.atomic_write_many([(first, b"new a\n"), (second, b"new b\n")])
+    monkeypatch.undo()
+    assert first.read_text() == "old a\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.graph"]
+    atomic.atomic_write_many([(first, b"new a\n"), (second, b"new b\n")])
+    assert first.read_bytes() == b"new a\n" and second.read_bytes() == b"new b\n"
+
+
+def test_atomic_error_names_the_target_not_the_temporary_file(tmp_path):
+    with pytest.raises(OSError, match=r"^\S*nodir[/\\]x\.graph: cannot write") as info:
+        atomic_write_bytes(tmp_path / "nodir" / "x.graph", b"x")
+    assert ".tmp" not in str(info.value)
+
+
 def test_invalid_graph_leaves_existing_file(tmp_path):
     out = tmp_path / "out.graph"
     out.write_text("old content\n")

@@ -10,6 +10,7 @@ a skeleton (or free) pixel and ``.`` for background; arrays handed to
 from __future__ import annotations
 
 import math
+import warnings
 
 import cv2
 import numpy as np
@@ -376,6 +377,21 @@ def test_select_region_falls_back_to_largest_touching_border():
     assert (region.top, region.left) == (0, 0)
     assert region.mask.shape == (5, 14)
     assert region.mask[1:-1, 1:-1].all()
+
+
+def test_select_region_warns_when_it_skips_a_much_larger_border_region():
+    """A map cropped at the building's walls: the building touches the border, and the
+    default rule takes the largest region that does not, here a 4 px pocket; it says so."""
+    free = np.zeros((30, 30), dtype=bool)
+    free[0:20, 0:30] = True  # the building, cut by the image border: 600 px
+    free[24:26, 4:6] = True  # a closed pocket: 4 px
+    with pytest.warns(UserWarning, match=r"has 4 px, while one touching the border has 600 px"):
+        region = skeleton.select_region(free, skeleton.clearance(free))
+    assert (region.top, region.left) == (24, 4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        skeleton.select_region(free, skeleton.clearance(free), keep="all")
+        skeleton.select_region(framed_room(), skeleton.clearance(framed_room()))
 
 
 def test_select_region_robot():
