@@ -81,8 +81,9 @@ def load_suite(path: Path) -> dict:
         )
     maps = []
     for m in out.get("maps", []):
+        # a file beside the YAML (or a relative path from it) wins; else a bundled name
         candidate = (path.parent / m).resolve()
-        maps.append(str(candidate) if ("/" in m and candidate.exists()) else m)
+        maps.append(str(candidate) if candidate.is_file() else m)
     if maps:
         out["maps"] = maps
     return out

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from extraction.yamlio import is_integer
 from topo_gym.metrics import METRIC_NAMES
 
 CSV_COLUMNS = (
@@ -77,6 +78,7 @@ def run_job(job: Job) -> dict:
     from topo_gym.env import TopoPatrolEnv
 
     t0 = time.perf_counter()
+    policy = _policy(job.policy)
     env = TopoPatrolEnv(
         map=job.map,
         n_agents=job.n_agents,
@@ -84,8 +86,8 @@ def run_job(job: Job) -> dict:
         horizon=job.horizon,
         warmup=job.warmup,
         start="spread",
+        observation=getattr(policy, "observation", "local"),
     )
-    policy = _policy(job.policy)
     obs, info = env.reset(seed=job.seed)
     policy.reset(env, job.seed)
     truncated = False
@@ -125,32 +127,55 @@ def igi_curve(log, n: int, horizon_ticks: float, spt: float, points: int = CURVE
     return out
 
 
-def _validate(maps: list[str], teams: list[int], policies: list[str]) -> dict[str, int]:
-    """Load every map once and check every policy name before any run starts."""
-    from topo_gym.layout import Layout
+def _validate(
+    maps: list[str],
+    teams: list[int],
+    policies: list[str],
+    speed: float,
+    horizon: float,
+    warmup: float,
+) -> None:
+    """Check every map, team size, policy and setting before any run starts (and before
+    anything is written): one env per map and team size, every model loaded once and
+    its observations checked against those envs."""
+    from topo_gym.env import TopoPatrolEnv
     from topo_gym.maps import resolve
 
     from . import POLICIES
 
+    learned = {}
     for p in policies:
         name = "ppo" if p.startswith("ppo:") else p
-        if name not in POLICIES or p == "ppo":
-            _policy(p)  # raises with the list of names / the missing path
-        if p.startswith("ppo:") and not Path(p[4:]).exists():
-            raise ValueError(f"policy {p}: no such model file {p[4:]}")
-    sizes = {}
+        if name not in POLICIES or name == "ppo":
+            policy = _policy(p)  # raises with the list of names / the missing model
+            learned[p] = policy
+    modes = sorted({"local"} | {policy.observation for policy in learned.values()})
     for m in maps:
         try:
-            layout = Layout(resolve(m).graph, str(m))
+            graph = resolve(m).graph
         except ValueError as exc:
             raise ValueError(f"map {m}: {exc}") from None
-        sizes[m] = layout.n_vertices
         for k in teams:
-            if not 1 <= k <= layout.n_vertices:
+            if not 1 <= k <= graph.n_vertices:
                 raise ValueError(
-                    f"team of {k} agents does not fit map {m} ({layout.n_vertices} vertices)"
+                    f"team of {k} agents does not fit map {m} ({graph.n_vertices} vertices)"
                 )
-    return sizes
+            for mode in modes:
+                try:
+                    env = TopoPatrolEnv(
+                        map=graph,
+                        n_agents=k,
+                        speed=speed,
+                        horizon=horizon,
+                        warmup=warmup,
+                        start="spread",
+                        observation=mode,
+                    )
+                except ValueError as exc:
+                    raise ValueError(f"map {m}, {k} agents: {exc}") from None
+                for policy in learned.values():
+                    if policy.observation == mode:
+                        policy.check_env(env)
 
 
 def _read_done(csv_path: Path) -> list[dict]:
@@ -175,6 +200,22 @@ def _read_done(csv_path: Path) -> list[dict]:
                     pass
         out.append(r)
     return out
+
+
+def _kept_rows(rows: list[dict], jobs: list[Job], csv_path: Path) -> list[dict]:
+    """The finished rows a resumed grid reuses: those of its own jobs. Rows made with
+    other settings (horizon, speed, warm-up) are refused, not mixed into one table."""
+    settings = {(j.speed, j.horizon, j.warmup) for j in jobs}
+    for r in rows:
+        if (r["speed"], r["horizon"], r["warmup"]) not in settings:
+            ((speed, horizon, warmup),) = settings
+            raise ValueError(
+                f"{csv_path}: its runs used horizon {r['horizon']:g} s, speed {r['speed']:g} m/s, "
+                f"warmup {r['warmup']:g} s, not {horizon:g} s, {speed:g} m/s, {warmup:g} s; "
+                "resume with the same settings or use another folder"
+            )
+    keys = {j.key() for j in jobs}
+    return [r for r in rows if _key_of_row(r) in keys]
 
 
 def _key_of_row(r: dict) -> tuple:
@@ -223,9 +264,9 @@ def evaluate(
     seed_list = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not maps or not teams or not policies or not seed_list:
         raise ValueError("evaluate needs at least one map, team size, policy and seed")
-    if horizon <= 0 or not 0 <= warmup < horizon:
-        raise ValueError(f"need horizon > 0 and 0 <= warmup < horizon, got {horizon}, {warmup}")
-    _validate(maps, teams, policies)
+    if workers is not None and not (is_integer(workers) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    _validate(maps, teams, policies, speed, horizon, warmup)
     jobs = [
         Job(m, k, p, s, float(horizon), float(warmup), float(speed))
         for m in maps
@@ -240,7 +281,7 @@ def evaluate(
         out.mkdir(parents=True, exist_ok=True)
         csv_path = out / "results.csv"
         if resume:
-            rows = _read_done(csv_path)
+            rows = _kept_rows(_read_done(csv_path), jobs, csv_path)
         elif csv_path.exists():
             raise ValueError(f"{csv_path} exists; pass resume=True (--resume) or another folder")
     done = {_key_of_row(r) for r in rows}

@@ -15,8 +15,8 @@ class PPOPolicy(Policy):
 
     def __init__(self, path: str | None = None, deterministic: bool = True):
         super().__init__()
-        if path is None:
-            raise ValueError("ppo: pass path= to a saved MaskablePPO model (.zip)")
+        if not path:
+            raise ValueError("ppo: give a saved MaskablePPO model, e.g. ppo:runs/NAME/model.zip")
         self.path = Path(path)
         if not self.path.is_file():
             raise ValueError(f"ppo: {self.path}: no such model file")
@@ -26,8 +26,24 @@ class PPOPolicy(Policy):
             raise ImportError(
                 "ppo policies need sb3-contrib: pip install 'topopatrol[train]'"
             ) from exc
-        self.model = MaskablePPO.load(str(self.path), device="cpu")
+        try:
+            self.model = MaskablePPO.load(str(self.path), device="cpu")
+        except Exception as exc:  # a zip that is not a model: zipfile, pickle, key errors
+            raise ValueError(f"ppo: {self.path}: not a MaskablePPO model ({exc})") from None
         self.deterministic = deterministic
+        spaces = getattr(self.model.observation_space, "spaces", {})
+        # the env's observation="global" adds every vertex's idleness
+        self.observation = "global" if "idleness" in spaces else "local"
+
+    def check_env(self, env) -> None:
+        """ValueError unless ``env``'s observations are the ones the model was trained on."""
+        if env.observation_space != self.model.observation_space:
+            ours = {k: s.shape for k, s in env.observation_space.spaces.items()}
+            its = {k: s.shape for k, s in self.model.observation_space.spaces.items()}
+            raise ValueError(
+                f"ppo: {self.path} was trained on observations {its}; "
+                f"{env.unwrapped.map_name} with {env.unwrapped.n_agents} agents gives {ours}"
+            )
 
     def act(self, obs: dict, info: dict) -> int:
         action, _ = self.model.predict(

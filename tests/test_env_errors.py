@@ -148,22 +148,48 @@ def test_n_agents_not_an_integer(n_agents):
         make(n_agents=n_agents)
 
 
-@pytest.mark.parametrize("speed", [0, 0.0, -1.0, float("nan"), float("inf"), "fast"])
+@pytest.mark.parametrize("speed", [0, 0.0, -1.0, float("nan"), float("inf"), "fast", True])
 def test_bad_speed(speed):
     with pytest.raises(ValueError, match=r"^speed must be a number > 0"):
         make(speed=speed)
 
 
-@pytest.mark.parametrize("horizon", [0, 0.0, -5, float("nan"), float("inf"), None])
+@pytest.mark.parametrize("horizon", [0, 0.0, -5, float("nan"), float("inf"), None, True])
 def test_bad_horizon(horizon):
     with pytest.raises(ValueError, match=r"^horizon must be a number > 0"):
         make(horizon=horizon)
 
 
-@pytest.mark.parametrize("warmup", [-1.0, 100.0, 150.0])
+@pytest.mark.parametrize("warmup", [-1.0, 100.0, 150.0, float("nan"), False])
 def test_bad_warmup(warmup):
     with pytest.raises(ValueError, match=r"^warmup must be >= 0 and below horizon"):
         make(horizon=100.0, warmup=warmup)
+
+
+def test_numpy_numbers_are_accepted():
+    env = make(speed=np.float32(1.5), horizon=np.float64(60), warmup=np.int64(5))
+    assert env.unwrapped.speed == 1.5 and env.unwrapped.horizon == 60.0
+
+
+def test_masks_and_metrics_before_reset_say_so():
+    env = make()
+    with pytest.raises(RuntimeError, match=r"not started; call reset\(\)"):
+        env.unwrapped.action_masks()
+    with pytest.raises(RuntimeError, match=r"not started; call reset\(\)"):
+        env.unwrapped.metrics()
+
+
+def test_metrics_during_the_warm_up_say_when_they_start():
+    """[warmup, now] is empty until the warm-up is over; after it the figures cover it."""
+    env = make(map="lab", n_agents=3, horizon=700, warmup=150)
+    obs, info = env.reset(seed=0)
+    with pytest.raises(RuntimeError, match=r"warm-up runs to 150 s"):
+        env.unwrapped.metrics()
+    while env.unwrapped.sim.tick * env.unwrapped.seconds_per_tick <= 150:
+        obs, _, _, _, info = env.step(int(info["action_mask"].argmax()))
+    now = env.unwrapped.sim.tick * env.unwrapped.seconds_per_tick
+    figures = env.unwrapped.metrics()
+    assert 0 <= figures["agi"] <= figures["wi"] <= now
 
 
 # ---- start -----------------------------------------------------------------------------

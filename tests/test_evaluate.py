@@ -122,6 +122,11 @@ def quick_run(out, *args: str) -> list[str]:
         (["--maps", "nowhere.graph", "--agents", "1", "--policies", "RAND"], "no such file"),
         (["--maps", "office", "--agents", "10000", "--policies", "RAND"], "does not fit"),
         (["--maps", "office", "--policies", "RAND"], "missing --agents"),
+        (["--maps", "lab", "--agents", "1", "--policies", "CR", "--speed", "0"], "speed must be"),
+        (["--maps", "lab", "--agents", "1", "--policies", "CR", "--speed", "nan"], "speed must"),
+        (["--maps", "lab", "--agents", "1", "--policies", "CR", "--warmup", "40"], "warmup must"),
+        (["--maps", "lab", "--agents", "1", "--policies", "ppo:"], "give a saved MaskablePPO"),
+        (["--maps", "lab", "--agents", "1", "--policies", "CR", "--workers", "0"], "workers"),
     ],
 )
 def test_cli_bad_input_one_line_exit_2(tmp_path, capfd, args, words):
@@ -130,7 +135,36 @@ def test_cli_bad_input_one_line_exit_2(tmp_path, capfd, args, words):
     err = capfd.readouterr().err
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and words in err
-    assert not (out / "results.csv").exists()
+    assert not out.exists()  # checked before anything is written
+
+
+def test_a_file_that_is_not_a_model_writes_nothing(tmp_path, capfd):
+    fake = tmp_path / "fake.zip"
+    fake.write_bytes(b"PK not really a zip")
+    out = tmp_path / "run"
+    code = eval_main(quick_run(out, "--maps", "lab", "--agents", "1", "--policies", f"ppo:{fake}"))
+    err = capfd.readouterr().err
+    assert code == 2 and "not a MaskablePPO model" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_resume_refuses_runs_made_with_other_settings(tmp_path, capfd):
+    out = tmp_path / "run"
+    grid = ["--maps", "lab", "--agents", "1", "--policies", "CR"]
+    assert eval_main(quick_run(out, *grid)) == 0
+    before = (out / "results.csv").read_text()
+    capfd.readouterr()
+    longer = [*quick_run(out, *grid)[:-2], "--horizon", "60", "-o", str(out), "--resume"]
+    assert eval_main(longer) == 2
+    err = capfd.readouterr().err
+    assert "its runs used horizon 30 s" in err and "not 60 s" in err
+    assert (out / "results.csv").read_text() == before
+    # the same settings resume, and a smaller grid reports only its own rows
+    assert eval_main([*quick_run(out, *grid), "--resume"]) == 0
+    two_seeds = [*grid, "--seeds", "2", "--horizon", "30", "--no-progress", "-o", str(out)]
+    assert eval_main([*two_seeds, "--resume"]) == 0
+    assert eval_main([*quick_run(out, *grid), "--resume"]) == 0
+    assert len(json.loads((out / "results.json").read_text())["rows"]) == 1
 
 
 GOOD_SUITE = "maps: [lab]\nagents: [1]\npolicies: [RAND]\n"
@@ -160,6 +194,20 @@ def test_bad_suite_one_line_exit_2(tmp_path, capfd, suite, words):
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and words in err, err
     assert not out.exists()
+
+
+def test_suite_map_files_are_found_beside_the_suite(tmp_path, monkeypatch):
+    from agents.cli import load_suite
+    from extraction import save_graph
+    from topo_gym.maps import resolve
+
+    folder = tmp_path / "suites"
+    folder.mkdir()
+    save_graph(resolve("lab").graph, folder / "lab_copy.graph")
+    (folder / "suite.yaml").write_text("maps: [lab_copy.graph, lab]\nagents: [1]\npolicies: [CR]\n")
+    monkeypatch.chdir(tmp_path)
+    suite = load_suite(folder / "suite.yaml")
+    assert suite["maps"] == [str((folder / "lab_copy.graph").resolve()), "lab"]
 
 
 def test_suites_in_the_repo_load():
@@ -209,6 +257,28 @@ def test_learned_policy_plugs_in(tmp_path):
         evaluate(
             ["lab"], [2], [f"ppo:{tmp_path / 'missing.zip'}"], seeds=1, horizon=60, progress=False
         )
+
+
+def test_a_model_with_global_observations_is_evaluated_with_them(tmp_path):
+    """A model trained with observation="global" (every vertex's idleness) gets those
+    observations; on a map of another size it is refused before anything runs."""
+    import torch
+    from sb3_contrib import MaskablePPO
+
+    from topo_gym.env import TopoPatrolEnv
+
+    torch.set_num_threads(1)
+    env = TopoPatrolEnv(map="lab", n_agents=2, horizon=60, observation="global")
+    model = MaskablePPO("MultiInputPolicy", env, n_steps=64, batch_size=64, seed=0, device="cpu")
+    model.learn(64)
+    path = tmp_path / "model.zip"
+    model.save(path)
+    rows = evaluate(["lab"], [2], [f"ppo:{path}"], seeds=1, horizon=60, workers=1, progress=False)
+    assert rows[0]["visits"] > 0
+    out = tmp_path / "office"
+    with pytest.raises(ValueError, match=r"was trained on observations .*'idleness': \(\d+,\)"):
+        evaluate(["office"], [2], [f"ppo:{path}"], seeds=1, horizon=60, out_dir=out, progress=False)
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("content", [None, "{", '{"rows": []}'])

@@ -27,6 +27,18 @@ TINY = {
 }
 
 
+def test_a_finished_run_is_not_overwritten_without_resume(tmp_path, capfd):
+    no_checkpoints = {**TINY, "defaults": {**TINY["defaults"], "checkpoint_every": 1000}}
+    no_checkpoints["defaults"]["total_timesteps"] = 64
+    run = tmp_path / "run"
+    assert main([write(tmp_path, no_checkpoints), "-o", str(run)]) == 0
+    saved = (run / "model.zip").read_bytes()
+    capfd.readouterr()
+    assert main([write(tmp_path, no_checkpoints), "-o", str(run)]) == 2
+    assert "already holds a run (model.zip, config.yaml)" in capfd.readouterr().err
+    assert (run / "model.zip").read_bytes() == saved
+
+
 def test_train_checkpoint_and_resume(tmp_path):
     run = tmp_path / "run"
     assert main([write(tmp_path, TINY), "-o", str(run)]) == 0

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import operator
 import os
 from pathlib import Path
@@ -13,7 +12,7 @@ import numpy as np
 from gymnasium import spaces
 
 from extraction.graph import DIRECTIONS
-from extraction.yamlio import did_you_mean
+from extraction.yamlio import did_you_mean, finite_number
 
 from .layout import N_SLOTS, Layout
 from .maps import resolve
@@ -57,7 +56,9 @@ class TopoPatrolEnv(gym.Env):
     ## Rewards
     ``"idleness"`` (default): minus the integral of the mean vertex idleness
     over the time the step advanced, divided by ``horizon * idleness_scale``;
-    an episode's return is then ``-AGI / idleness_scale``. ``"visit"``: the
+    an episode's return is then ``-AGI / idleness_scale`` with AGI over the
+    whole episode (with a ``warmup``, ``info["metrics"]`` leaves the warm-up
+    out and the reward does not). ``"visit"``: the
     idleness of the vertices reached during the step (before the visit resets
     it), divided by ``idleness_scale`` (Santana et al. 2004).
 
@@ -116,11 +117,11 @@ class TopoPatrolEnv(gym.Env):
             )
         if isinstance(n_agents, bool) or not isinstance(n_agents, (int, np.integer)):
             raise ValueError(f"n_agents must be an integer, got {n_agents!r}")
-        if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        if not (finite_number(speed) and speed > 0):
             raise ValueError(f"speed must be a number > 0 (m/s), got {speed!r}")
-        if not (isinstance(horizon, (int, float)) and math.isfinite(horizon) and horizon > 0):
+        if not (finite_number(horizon) and horizon > 0):
             raise ValueError(f"horizon must be a number > 0 (seconds), got {horizon!r}")
-        if not (isinstance(warmup, (int, float)) and 0 <= warmup < horizon):
+        if not (finite_number(warmup) and 0 <= warmup < horizon):
             raise ValueError(f"warmup must be >= 0 and below horizon ({horizon} s), got {warmup!r}")
         source = resolve(map)
         self.map_name = source.name
@@ -286,6 +287,8 @@ class TopoPatrolEnv(gym.Env):
 
     def action_masks(self) -> np.ndarray:
         """Legal directions for the agent deciding now (sb3-contrib's convention)."""
+        if not hasattr(self.sim, "position"):
+            raise RuntimeError("TopoPatrol-v0: the episode is not started; call reset()")
         return self.layout.mask[self.sim.position[self._focus_agent()]].copy()
 
     def _focus_agent(self) -> int:
@@ -296,10 +299,22 @@ class TopoPatrolEnv(gym.Env):
         return sim._events[0][1] if sim._events else 0
 
     def metrics(self) -> dict[str, float]:
-        """Every metric over [warmup, now] (the horizon at an episode's end)."""
-        end = self.sim.tick if self.sim.tick > self.warmup_ticks else self.horizon_ticks
+        """Every metric over [warmup, now] (the horizon at an episode's end); the window
+        must not be empty, so ask once simulated time has passed the warm-up."""
+        if not hasattr(self.sim, "position"):
+            raise RuntimeError("TopoPatrol-v0: the episode is not started; call reset()")
+        if self.sim.tick <= self.warmup_ticks:
+            now = self.sim.tick * self.seconds_per_tick
+            raise RuntimeError(
+                f"TopoPatrol-v0: no metrics yet at t = {now:g} s: they cover [warmup, now] "
+                f"and the warm-up runs to {self.warmup:g} s"
+            )
         return compute_metrics(
-            self.sim.log, self.layout.n_vertices, end, self.seconds_per_tick, self.warmup_ticks
+            self.sim.log,
+            self.layout.n_vertices,
+            self.sim.tick,
+            self.seconds_per_tick,
+            self.warmup_ticks,
         )
 
     def incremental_metrics(self) -> dict[str, float]:
