@@ -75,35 +75,77 @@ def match_vertices(
     return out
 
 
+def _edge_outcomes(
+    ours: TopoGraph, ref: TopoGraph, match: dict[int, int], weight_tol: float
+) -> list[tuple[str, list[int]]]:
+    """For every reference edge: "matched", "end unmatched", "not joined" or "weight",
+    and the weights of our edges between its ends' partners (before any is taken)."""
+    weights: dict[tuple[int, int], list[int]] = {}
+    for e in ours.edges:
+        weights.setdefault((min(e.u, e.v), max(e.u, e.v)), []).append(e.weight_px)
+    out = []
+    for e in ref.edges:
+        if e.u not in match or e.v not in match:
+            out.append(("end unmatched", []))
+            continue
+        a, b = match[e.u], match[e.v]
+        candidates = weights.get((min(a, b), max(a, b)), [])
+        seen = list(candidates)
+        for k, w in enumerate(candidates):
+            if abs(w - e.weight_px) <= weight_tol * e.weight_px:
+                candidates.pop(k)
+                out.append(("matched", seen))
+                break
+        else:
+            out.append(("weight" if seen else "not joined", seen))
+    return out
+
+
 def compare(
     ours: TopoGraph, ref: TopoGraph, max_dist_m: float = 1.0, weight_tol: float = 0.15
 ) -> Fidelity:
     """Fidelity figures of ``ours`` against ``ref`` (see module docstring)."""
     match = match_vertices(ours, ref, max_dist_m)
-    weights: dict[tuple[int, int], list[int]] = {}
-    for e in ours.edges:
-        weights.setdefault((min(e.u, e.v), max(e.u, e.v)), []).append(e.weight_px)
-    matched_edges = joined_edges = 0
-    for e in ref.edges:
-        if e.u not in match or e.v not in match:
-            continue
-        a, b = match[e.u], match[e.v]
-        candidates = weights.get((min(a, b), max(a, b)), [])
-        joined_edges += bool(candidates)
-        for k, w in enumerate(candidates):
-            if abs(w - e.weight_px) <= weight_tol * e.weight_px:
-                matched_edges += 1
-                candidates.pop(k)
-                break
+    outcomes = [status for status, _ in _edge_outcomes(ours, ref, match, weight_tol)]
     return Fidelity(
         ours.n_vertices,
         ref.n_vertices,
         ours.n_edges,
         ref.n_edges,
         len(match),
-        matched_edges,
-        joined_edges,
+        outcomes.count("matched"),
+        outcomes.count("matched") + outcomes.count("weight"),
     )
+
+
+def misses(
+    ours: TopoGraph, ref: TopoGraph, max_dist_m: float = 1.0, weight_tol: float = 0.15
+) -> list[str]:
+    """One line per reference edge that :func:`compare` does not match, saying why: an
+    end has no partner (with the distance to our nearest vertex of its degree), the
+    partners are not joined, or our edge between them weighs too much or too little."""
+    match = match_vertices(ours, ref, max_dist_m)
+    a, b = ref.positions_m(), ours.positions_m()
+    ref_deg, our_deg = ref.degrees(), ours.degrees()
+    lines = []
+    for e, (status, seen) in zip(
+        ref.edges, _edge_outcomes(ours, ref, match, weight_tol), strict=True
+    ):
+        what = f"{e.u}-{e.v} ({e.weight_px} px)"
+        if status == "end unmatched":
+            why = []
+            for end in (e.u, e.v):
+                if end in match:
+                    continue
+                same = np.flatnonzero(our_deg == ref_deg[end])
+                d = np.hypot(*(b[same] - a[end]).T) if len(same) else np.array([np.inf])
+                why.append(f"{end} (degree {ref_deg[end]}) unmatched, ours nearest {d.min():.2f} m")
+            lines.append(f"{what}: {'; '.join(why)}")
+        elif status == "not joined":
+            lines.append(f"{what}: ends matched, not joined in ours")
+        elif status == "weight":
+            lines.append(f"{what}: ours {', '.join(map(str, seen))} px")
+    return lines
 
 
 def local_widths(graph: TopoGraph, clearance_map: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from conftest import ANCHOR_MAP_NAMES, REPORT
 from graphs import four_vertex_line, route
 
 from extraction import extract, load_graph
-from extraction.compare import compare, empty_cycles
+from extraction.compare import compare, empty_cycles, misses
 from extraction.graph import MapInfo, build_graph, pixel_line
 from extraction.load import FREE, load_map
 
@@ -84,6 +84,17 @@ def test_vertices_and_edges_matched(figures, name):
     f = figures[name]
     assert f.vertex_recall >= 0.75
     assert f.edge_recall >= 0.70
+
+
+def test_report_why_shipped_edges_miss(extractions, figures):
+    """The method's maps: every shipped edge not matched, and why."""
+    for name in METHOD_MAPS:
+        ex, ref = extractions[name]
+        lines = misses(ex.graph, ref)
+        f = figures[name]
+        REPORT.append(f"{name}: {len(lines)} shipped edges not matched:")
+        REPORT.extend(f"  {line}" for line in lines)
+        assert len(lines) == f.ref_edges - f.matched_edges
 
 
 @pytest.mark.parametrize("name", ALL_MAPS)
