@@ -191,12 +191,15 @@ def test_compare_on_hand_built_graphs():
     f = compare(ours, ref)
     assert (f.matched_vertices, f.matched_edges, f.joined_edges) == (4, 2, 3)
     assert f.vertex_recall == 1.0 and f.edge_recall == 2 / 3
+    assert misses(ours, ref) == ["2-3 (5 px): ours 9 px"]
+    assert misses(ref, ref) == []
     # vertex 3 more than 1 m away: it and edge 2-3 are lost
     p[3] = (52, 5)
     wider = MapInfo(60, 10, ref.map.resolution)
     ours = build_graph(p, [(i, i + 1, route(p[i], p[i + 1])) for i in range(3)], wider)
     f = compare(ours, ref)
     assert (f.matched_vertices, f.matched_edges, f.joined_edges) == (3, 2, 2)
+    assert misses(ours, ref) == ["2-3 (5 px): 3 (degree 1) unmatched, ours nearest 1.20 m"]
 
 
 def _shipped_picture(folder: Path, ref) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
