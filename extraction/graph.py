@@ -309,29 +309,39 @@ def _free_octant(angle: float, taken: set[int]) -> int:
 def pair_slots(vertices: list[Vertex]) -> list[Edge]:
     """Pair neighbour-table slots into edges (for graphs read from files).
 
-    Slot i of u (pointing at v) pairs with the first unpaired slot of v pointing
-    at u. Raises ValueError if some slot has no partner (a dangling neighbour).
+    Slot i of u (pointing at v) pairs with an unpaired slot of v pointing at u:
+    among several (parallel edges), the first with the same cost and the opposite
+    direction, else the same cost, else the opposite direction, else the first.
+    Raises ValueError for a slot with no partner (a dangling neighbour) or one
+    pointing at its own vertex (a self-loop).
     """
     used: list[set[int]] = [set() for _ in vertices]
     edges: list[Edge] = []
     for u in vertices:
         for i, nb in enumerate(u.neighbors):
+            if nb.id == u.id:
+                raise ValueError(
+                    f"vertex {u.id}: neighbour {nb.id} ({nb.direction}) is the vertex itself "
+                    "(a self-loop; give the loop a vertex of its own)"
+                )
             if i in used[u.id]:
                 continue
             v = vertices[nb.id]
-            partner = next(
-                (
-                    j
-                    for j, back in enumerate(v.neighbors)
-                    if back.id == u.id and j not in used[v.id] and (v.id != u.id or j != i)
-                ),
-                None,
-            )
-            if partner is None:
+            opposite = DIRECTIONS[(DIRECTIONS.index(nb.direction) + 4) % 8]
+            candidates = [
+                j for j, back in enumerate(v.neighbors) if back.id == u.id and j not in used[v.id]
+            ]
+            if not candidates:
                 raise ValueError(
                     f"vertex {u.id}: neighbour {nb.id} ({nb.direction}) does not list "
                     f"{u.id} back (dangling neighbour)"
                 )
+
+            def preference(j: int, v: Vertex = v, nb: Neighbor = nb, opposite: str = opposite):
+                back = v.neighbors[j]
+                return (back.weight_px != nb.weight_px, back.direction != opposite)
+
+            partner = min(candidates, key=preference)
             used[u.id].add(i)
             used[v.id].add(partner)
             # Files carry no route: its length is taken as the listed cost.

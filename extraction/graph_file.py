@@ -13,6 +13,7 @@ from .graph import DIRECTIONS, MapInfo, Neighbor, TopoGraph, Vertex, pair_slots
 from .graph_io_common import (
     _DIRECTION_LIST,
     _HEADER_FIELDS,
+    MAX_WEIGHT_PX,
     GraphFormatError,
     _file_y_to_row,
     _format_number,
@@ -218,6 +219,12 @@ class _GraphFileParser:
                 raise _Stop(
                     f"{at}: neighbour {nid} cost {cost} is not positive (costs count pixel "
                     f"steps, >= 1) (line {line})",
+                    k,
+                )
+            if cost > MAX_WEIGHT_PX:
+                raise _Stop(
+                    f"{at}: neighbour {nid} cost {cost} is above the largest supported cost "
+                    f"{MAX_WEIGHT_PX} px (line {line})",
                     k,
                 )
             neighbors.append(Neighbor(nid, direction, cost))

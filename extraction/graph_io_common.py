@@ -15,6 +15,8 @@ from .graph import DIRECTIONS
 JSON_FORMAT = "topopatrol-graph"
 JSON_VERSION = 1
 SUPPORTED_SUFFIXES = (".graph", ".json")
+# The largest edge cost read (px): the env's clock and sums of costs are 64-bit integers.
+MAX_WEIGHT_PX = 2**31 - 1
 
 _DIRECTION_LIST = " ".join(DIRECTIONS)
 _INT_RE = re.compile(r"[+-]?[0-9]+\Z")

@@ -17,6 +17,7 @@ from .graph_io_common import (
     _DIRECTION_LIST,
     JSON_FORMAT,
     JSON_VERSION,
+    MAX_WEIGHT_PX,
     GraphFormatError,
     _plain_number,
     _read_text,
@@ -169,12 +170,16 @@ class _JsonReader:
             raise self.error(where, f"missing field {key!r}")
         return obj[key]
 
-    def integer(self, obj: Any, key: str, where: str, minimum: int | None = None) -> int:
+    def integer(
+        self, obj: Any, key: str, where: str, minimum: int | None = None, maximum: int | None = None
+    ) -> int:
         value = self.field(obj, key, where)
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(where, f"field {key!r} is {_kind(value)}, expected an integer")
         if minimum is not None and value < minimum:
             raise self.error(where, f"field {key!r} is {value}, expected >= {minimum}")
+        if maximum is not None and value > maximum:
+            raise self.error(where, f"field {key!r} is {value}, expected <= {maximum}")
         return value
 
     def number(self, obj: Any, key: str, where: str) -> int | float:
@@ -262,7 +267,7 @@ class _JsonReader:
                 raise self.error(
                     at, f"field 'direction' {direction!r} is not one of {_DIRECTION_LIST}"
                 )
-            weight = self.integer(nb, "weight_px", at, minimum=1)
+            weight = self.integer(nb, "weight_px", at, minimum=1, maximum=MAX_WEIGHT_PX)
             neighbors.append(Neighbor(nid, direction, weight))
         if "degree" in raw:
             degree = self.integer(raw, "degree", where)
@@ -307,7 +312,14 @@ class _JsonReader:
                     )
                 owner[(end, slot)] = i
                 slots.append(slot)
-            weight = self.integer(raw, "weight_px", where, minimum=1)
+            weight = self.integer(raw, "weight_px", where, minimum=1, maximum=MAX_WEIGHT_PX)
+            listed = vertices[u].neighbors[slots[0]].weight_px
+            if weight != listed:
+                raise self.error(
+                    where,
+                    f"field 'weight_px' is {weight}, but vertex {u} lists it at {listed} "
+                    "(an edge weighs what its first end's neighbour table says)",
+                )
             length = float(self.number(raw, "length_px", where))
             if length < 0:
                 raise self.error(where, f"field 'length_px' is {length!r}, expected >= 0")

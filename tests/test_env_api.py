@@ -341,6 +341,21 @@ def test_render_rgb_array(map_arg):
         env.step(env.action_space.sample())
 
 
+def test_render_a_graph_spread_over_a_huge_area_draws_at_the_output_size(tmp_path):
+    """Two vertices 200,000 px apart and no map image: the frame is 720 px, and the
+    canvas is never allocated at the vertices' spread (that would be 28 GiB)."""
+    from extraction.graph import MapInfo, build_graph
+
+    p = [(0, 0), (200_000, 150_000)]
+    g = build_graph(p, [(0, 1, np.array([p[0], p[1]]))], MapInfo(100, 100, 0.05))
+    env = make(g, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (540, 720, 3)
+    dark = np.argwhere(frame.min(axis=2) < 200)
+    assert (dark.min(axis=0)[:2] < 30).all() and (dark.max(axis=0)[:2] > [510, 690]).all()
+
+
 def test_render_anchor_graph_rgb(anchors_dir):
     env = make(anchor_graph("grid"), n_agents=3, render_mode="rgb_array")
     env.reset(seed=0)

@@ -365,6 +365,10 @@ MALFORMED = {
         layout(HEADER, V0, V1, "2 30 25 1  1 S -15"),
         ["vertex 2", "neighbour 1 cost -15", "not positive"],
     ),
+    "cost-huge": (
+        layout(HEADER, "0 10 10 1  1 E 100000000000000000000", V1, V2),
+        ["vertex 0", "neighbour 1 cost 100000000000000000000", "largest supported cost"],
+    ),
     "neighbour-out-of-range": (
         layout(HEADER, "0 10 10 1  7 E 20", V1, V2),
         ["vertex 0", "neighbour id 7", "out of range"],
@@ -379,7 +383,11 @@ MALFORMED = {
     ),
     "self-listed-once": (
         layout(HEADER, V0, "1 30 10 3  0 W 20  2 N 15  1 E 5", V2),
-        ["vertex 1", "neighbour 1", "dangling"],
+        ["vertex 1", "neighbour 1 (E)", "self-loop"],
+    ),
+    "self-listed-twice": (
+        layout(HEADER, V0, "1 30 10 4  0 W 20  2 N 15  1 E 5  1 S 5", V2),
+        ["vertex 1", "neighbour 1 (E)", "self-loop"],
     ),
     "ids-out-of-order": (layout(HEADER, V0, V2, V1), ["vertex 1", "id is 2, expected 1"]),
     "ids-from-one": (
@@ -603,6 +611,16 @@ JSON_MALFORMED = {
         ("vertices", 1, "neighbors", 0, "weight_px"),
         0,
         ["vertex 1: neighbors[0]", "'weight_px' is 0"],
+    ),
+    "weight-huge": (
+        ("vertices", 1, "neighbors", 0, "weight_px"),
+        10**30,
+        ["vertex 1: neighbors[0]", "expected <= 2147483647"],
+    ),
+    "edge-weight": (
+        ("edges", 0, "weight_px"),
+        1,
+        ["edge 0", "'weight_px' is 1, but vertex 0 lists it at"],
     ),
     "edge-slot": (("edges", 0, "slot_u"), 1, ["edge 0", "'slot_u' 1", "out of range"]),
     "edge-v": (("edges", 0, "v"), 0, ["edge 0", "'slot_u'", "not 0"]),
@@ -896,3 +914,17 @@ def test_even_costs_load_without_a_warning(tmp_path, recwarn):
     path.write_text(layout(HEADER, V0, V1, V2))
     load_graph(path)
     assert not [w for w in recwarn if "different costs" in str(w.message)]
+
+
+def test_parallel_edges_pair_by_cost_and_direction(tmp_path, recwarn):
+    """Two edges between 0 and 1 listed in another order at 1: each slot pairs with the
+    back slot of the same cost (and the opposite direction), not the first one."""
+    path = tmp_path / "parallel.graph"
+    path.write_text(
+        layout("2 100 50 0.05 0 0", "0 10 10 2  1 E 20  1 NE 30", "1 30 10 2  0 SW 30  0 W 20")
+    )
+    g = load_graph(path)
+    assert not [w for w in recwarn if "different costs" in str(w.message)]
+    assert g.problems() == []
+    pairs = sorted((e.weight_px, e.slot_u, e.slot_v) for e in g.edges)
+    assert pairs == [(20, 0, 1), (30, 1, 0)]

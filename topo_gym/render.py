@@ -21,20 +21,22 @@ class Renderer:
         h, w = g.map.height, g.map.width
         pos = layout.positions
         outside = (pos[:, 0] < 0) | (pos[:, 1] < 0) | (pos[:, 0] >= w) | (pos[:, 1] >= h)
-        if classes is None or classes.shape != (h, w) or outside.any():
-            # a bare graph: a canvas around the vertices
+        bare = classes is None or classes.shape != (h, w) or outside.any()
+        if bare:  # a canvas around the vertices
             lo, hi = pos.min(axis=0) - 10, pos.max(axis=0) + 10
             self.offset = lo
             w, h = int(hi[0] - lo[0]) + 1, int(hi[1] - lo[1]) + 1
-            base = np.full((h, w), 255, np.uint8)
         else:
             self.offset = np.zeros(2)
+        self.scale = long_side / max(h, w)
+        size = (max(1, int(round(w * self.scale))), max(1, int(round(h * self.scale))))
+        if bare:  # blank: drawn at the output size (the vertices may span a huge area)
+            img = np.full((size[1], size[0]), 255, np.uint8)
+        else:
             base = np.full((h, w), 255, np.uint8)
             base[classes == OCCUPIED] = 60
             base[(classes != OCCUPIED) & (classes != FREE)] = 205
-        self.scale = long_side / max(h, w)
-        size = (max(1, int(round(w * self.scale))), max(1, int(round(h * self.scale))))
-        img = cv2.resize(base, size, interpolation=cv2.INTER_AREA)
+            img = cv2.resize(base, size, interpolation=cv2.INTER_AREA)
         self.base = cv2.cvtColor(img, cv2.COLOR_GRAY2RGB)
         self.points = self._to_canvas(pos)
         for e in g.edges:
