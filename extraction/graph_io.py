@@ -19,7 +19,8 @@ patrolling_sim ``.graph``
 Whitespace separated tokens. Header ``N WIDTH_PX HEIGHT_PX RESOLUTION OFFSET_X
 OFFSET_Y``; then, for each vertex in id order ``0..N-1``, ``id x y degree``
 followed by ``degree`` triples ``neighbour_id direction cost``. ``direction`` is
-one of ``N NE E SE S SW W NW``; ``cost`` is a positive integer (pixel steps).
+one of ``N NE E SE S SW W NW``; ``cost`` is an integer from 1 to 2**31 - 1 (pixel
+steps). A vertex listing itself (a self-loop) is refused.
 In the file ``x = col`` and ``y = HEIGHT_PX - 1 - row`` (y grows upwards), so
 ``Vertex.col = x`` and ``Vertex.row = HEIGHT_PX - 1 - y``; metres are
 ``px * RESOLUTION + OFFSET``. The reader keeps the file exactly as written: the
@@ -58,7 +59,7 @@ JSON schema (``format`` ``"topopatrol-graph"``, ``version`` 1)
                                          # informative, ignored when reading
           "degree": int,                 # == len(neighbors) (optional when reading)
           "neighbors": [                 # the ordered neighbour table
-            {"id": int, "direction": "N"|"NE"|...|"NW", "weight_px": int >= 1}
+            {"id": int, "direction": "N"|"NE"|...|"NW", "weight_px": 1..2**31-1}
           ]
         }
       ],
@@ -67,7 +68,7 @@ JSON schema (``format`` ``"topopatrol-graph"``, ``version`` 1)
           "u": int, "v": int,
           "slot_u": int,           # index in vertices[u].neighbors (its id is v)
           "slot_v": int,           # index in vertices[v].neighbors (its id is u)
-          "weight_px": int,        # pixel steps, >= 1
+          "weight_px": int,        # pixel steps: vertices[u].neighbors[slot_u]'s
           "length_px": number,     # 1 per straight step, sqrt 2 per diagonal one
           "path": [[col, row], ...] | null   # integer pixels from u to v
         }
