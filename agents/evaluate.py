@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -360,7 +361,16 @@ def _run_all(jobs: list[Job], workers: int | None):
         for j in jobs:
             yield run_job(j)
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    learned = any(j.policy.startswith("ppo:") for j in jobs)
+    # The models were loaded here to check them, which starts torch's OpenMP threads;
+    # forked workers would then deadlock in torch, so workers of a grid with models
+    # are spawned (a fresh interpreter) and use one torch thread each.
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context("spawn") if learned else None,
+        initializer=_one_torch_thread if learned else None,
+    )
+    with pool:
         futures = [pool.submit(run_job, j) for j in jobs]
         try:
             for f in as_completed(futures):
@@ -369,6 +379,12 @@ def _run_all(jobs: list[Job], workers: int | None):
             for f in futures:
                 f.cancel()
             raise
+
+
+def _one_torch_thread() -> None:
+    import torch
+
+    torch.set_num_threads(1)
 
 
 class _Bar:

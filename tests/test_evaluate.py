@@ -259,6 +259,36 @@ def test_learned_policy_plugs_in(tmp_path):
         )
 
 
+def test_models_evaluate_on_two_workers(tmp_path):
+    """A grid with a model on a process pool: the parent loads the model to check it
+    (starting torch's threads), so forked workers would deadlock in torch; the run must
+    finish (here in a child process with a time limit, so that a hang fails the test)."""
+    import subprocess
+    import sys
+
+    import torch
+    from sb3_contrib import MaskablePPO
+
+    from topo_gym.env import TopoPatrolEnv
+
+    torch.set_num_threads(1)
+    env = TopoPatrolEnv(map="lab", n_agents=2, horizon=60)
+    model = MaskablePPO("MultiInputPolicy", env, n_steps=64, batch_size=64, seed=0, device="cpu")
+    model.learn(64)
+    model.save(tmp_path / "model.zip")
+    topo_eval = Path(sys.executable).with_name("topo-eval")
+    argv = [str(topo_eval), "--maps", "lab", "--agents", "2", "--seeds", "2", "--horizon", "60"]
+    argv += ["--policies", f"ppo:{tmp_path / 'model.zip'}", "CR", "--workers", "2"]
+    done = subprocess.run(
+        [*argv, "--no-progress", "-o", str(tmp_path / "run")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("4 runs")
+
+
 def test_a_model_with_global_observations_is_evaluated_with_them(tmp_path):
     """A model trained with observation="global" (every vertex's idleness) gets those
     observations; on a map of another size it is refused before anything runs."""
