@@ -46,6 +46,7 @@ figures: $(VENV)/.dev
 bench: $(VENV)/.dev
 	$(BIN)/python benchmarks/extraction.py
 	$(BIN)/python benchmarks/env.py
+	$(BIN)/python benchmarks/agents.py
 
 ANCHORS ?= ../shared/anchors/patrolling_sim
 SUITE_MAPS := grid example cumberland 1r5 broughton DIAG_labs DIAG_floor1

@@ -117,8 +117,9 @@ def markdown(rows, maps, teams, policies, bounds, window, mean_ci) -> str:
         "# Evaluation results",
         "",
         "Mean over seeds ± half-width of the 95 % confidence interval (Student t), in seconds; "
-        "the best mean of each column is in **bold**. The WI lower bound is shown where "
-        "horizon - warmup is at least twice the bound.",
+        "the best mean of each column is in **bold**. The WI lower bound row gives ≥ bound "
+        "where horizon - warmup is at least twice the bound, and (bound, not compared) where "
+        "the runs are too short to be held to it.",
         "",
     ]
     for m in maps:

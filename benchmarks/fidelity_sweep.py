@@ -5,10 +5,11 @@ patrolling_sim ships (extraction.compare); print the best combinations among
 those within the vertex-count target (15 %), by the recall further below its
 target (vertices 75 %, edges 70 %), then by their sum.
 Each map keeps its config's greyscale classes (``CLASS_KEYS``: cumberland
-counts only its white strokes as free). Runs on two processes. Not a speed
+counts only its white strokes as free), or with ``--map-server-classes`` the map
+YAML's own (map_server's). The main grid runs on two processes. Not a speed
 benchmark: a reproducible record.
 
-    python benchmarks/fidelity_sweep.py [example cumberland]
+    python benchmarks/fidelity_sweep.py [--map-server-classes] [example cumberland]
     python benchmarks/fidelity_sweep.py --relocation   # the relocation's constants
     python benchmarks/fidelity_sweep.py --bleeding     # each config, min_distance 0-8
 
@@ -69,23 +70,25 @@ def class_params(name: str) -> dict:
     return {key: config[key] for key in CLASS_KEYS if key in config}
 
 
-def figures(name: str, params: dict) -> tuple[float, float, float, dict]:
-    graph = extract(ANCHORS / name / f"{name}.yaml", **class_params(name), **params).graph
+def figures(name: str, params: dict, classes: bool = True) -> tuple[float, float, float, dict]:
+    kept = class_params(name) if classes else {}
+    graph = extract(ANCHORS / name / f"{name}.yaml", **kept, **params).graph
     f = compare(graph, reference(name))
     return f.vertex_recall, f.edge_recall, -f.vertex_count_error, params
 
 
-def sweep_parameters(names: list[str]) -> None:
+def sweep_parameters(names: list[str], classes: bool = True) -> None:
     combos = [dict(zip(GRID, values, strict=True)) for values in itertools.product(*GRID.values())]
     with Pool(2) as pool:
         for name in names:
-            results = pool.starmap(figures, [(name, params) for params in combos])
+            results = pool.starmap(figures, [(name, params, classes) for params in combos])
             # within the count target first, then by the recall further below its target
             results.sort(
                 key=lambda r: (r[2] >= -0.15, min(r[0] / 0.75, r[1] / 0.70), r[0] + r[1]),
                 reverse=True,
             )
-            print(f"{name}: best of {len(results)} combinations (classes: {class_params(name)})")
+            shown = class_params(name) if classes else "the map YAML's"
+            print(f"{name}: best of {len(results)} combinations (classes: {shown})")
             for v, e, c, params in results[:5]:
                 print(f"  vertices {v:.0%} edges {e:.0%} count error {-c:.0%}  {params}")
 
@@ -125,4 +128,6 @@ if __name__ == "__main__":
     elif args == ["--bleeding"]:
         sweep_bleeding()
     else:
-        sweep_parameters(args or METHOD_MAPS)
+        map_server = "--map-server-classes" in args
+        names = [a for a in args if a != "--map-server-classes"]
+        sweep_parameters(names or METHOD_MAPS, classes=not map_server)
