@@ -3,10 +3,11 @@
 At a decision a robot without a valid goal picks, over every vertex but its
 current one ``c``, the one maximising (params/DTA/DTAGreedy.params)
 
-    U(v) = 1.0 * idl(v) - 0.75 * dijkstra_cost_px(c, v) - 5.0 * euclid_m(c, v)
+    U(v) = 1.0 * idl(v) - 0.75 * dijkstra_cost_px(c, v) - 5.0 * euclid_m(start, v)
 
-(idleness in seconds, path cost in raw pixel steps, straight-line distance in
-metres between the vertices' map positions, ``graph.positions_m()``), announces
+(idleness in seconds, path cost in raw pixel steps from ``c``, straight-line
+distance in metres from the robot's start vertex, patrolling_sim's "distance
+from origin", between map positions, ``graph.positions_m()``), announces
 it, and follows the shortest path to it one hop per decision, visiting (and so
 resetting the idleness of) the vertices on the way. At the goal it chooses
 again. Ties are broken uniformly with the policy's seeded generator.
@@ -74,6 +75,7 @@ class DynamicTaskAssignment(Policy):
         self.euclid = np.sqrt(((xy[:, None, :] - xy[None, :, :]) ** 2).sum(axis=2))
         self.neighbours = [sorted(d) for d in cheapest_edges(self.layout)]
         k = self.sim.n_agents
+        self.start = [int(self.sim.position[a]) for a in range(k)]
         self.goal: list[int | None] = [None] * k
         self.plan: list[deque[int]] = [deque() for _ in range(k)]
         self.n_fallbacks = 0
@@ -94,7 +96,7 @@ class DynamicTaskAssignment(Policy):
         u = (
             self.w_idleness * self.idleness_table(agent)
             - self.w_cost * self.dist[v]
-            - self.w_distance * self.euclid[v]
+            - self.w_distance * self.euclid[self.start[agent]]
         )
         u[v] = -np.inf
         return u

@@ -353,12 +353,14 @@ def test_dtag_utility_on_a_hand_made_graph():
     slot = pol.act(obs, info)
     assert env.unwrapped.layout.slot_neighbor[0][slot] == 2  # B: the euclidean term decides
     assert pol.goal[0] == 2
-    # from B (t = 5 s): U(A) = 105 - 0.75*90 - 5*sqrt(4^2 + 1^2) beats C and vertex 0, and
-    # the robot goes there through vertex 0 without choosing again on the way
+    # from B (t = 5 s): U(A) = 105 - 0.75*90 - 5*4 (A is 4 m from the robot's start,
+    # vertex 0) beats C (105 - 0.75*130 - 5*8) and vertex 0 (5 - 0.75*50), and the robot
+    # goes there through vertex 0 without choosing again on the way
     obs, _, _, _, info = env.step(slot)
     assert info["vertex"] == 2 and info["time"] == pytest.approx(5.0)
     u = pol.utilities(0, 2)
-    assert u[1] == pytest.approx(105 - 67.5 - 5 * np.hypot(4.0, 1.0))
+    assert u[1:] == pytest.approx([105 - 67.5 - 5 * 4.0, -np.inf, 105 - 97.5 - 5 * 8.0])
+    assert u[0] == pytest.approx(5 - 37.5)
     visited, goals = [], []
     for _ in range(2):
         slot = pol.act(obs, info)
@@ -368,6 +370,28 @@ def test_dtag_utility_on_a_hand_made_graph():
     assert goals == [1, 1] and visited == [0, 1]  # vertex 0 is on the way to A: same goal
     assert info["time"] == pytest.approx(14.0)
     assert pol.idleness_table(0)[3] == pytest.approx(114.0)  # C never visited: 100 s + 14 s
+
+
+def test_dtag_distance_term_is_from_the_robot_start():
+    """patrolling_sim's distance_from_origin: at vertex 1 (t = 5 s), having started at 0,
+    U(2) = 105 - 0.75*100 - 5*10 = -20 and U(3) = 105 - 0.75*100 - 5*1 = 25 (3 is 1 m
+    from the start, 10 m from here): the robot heads back towards its start, to 3."""
+    p = [(0, 0), (100, 0), (200, 0), (0, 20)]
+    edges = [
+        (0, 1, route(p[0], p[1])),
+        (1, 2, route(p[1], p[2])),
+        (1, 3, route(p[1], (80, 20), p[3])),
+    ]
+    graph = build_graph(p, edges, MapInfo(220, 40, 0.05))
+    env = make_env(graph, n_agents=1, start=[0], horizon=30.0)
+    obs, info = env.reset(seed=0)
+    pol = DynamicTaskAssignment()
+    pol.reset(env, 0)
+    obs, _, _, _, info = env.step(pol.act(obs, info))
+    assert info["vertex"] == 1 and info["time"] == pytest.approx(5.0)
+    u = pol.utilities(0, 1)
+    assert u[2] == pytest.approx(105 - 75 - 5 * 10.0) and u[3] == pytest.approx(105 - 75 - 5 * 1.0)
+    assert env.unwrapped.layout.slot_neighbor[1][pol.act(obs, info)] == 3
 
 
 def test_dtag_avoids_announced_goals_and_recomputes_on_conflict():
