@@ -41,6 +41,8 @@ class Params:
     # Cleaning: blobs smaller than this (m^2) are filled
     speck_area_m2: float = 0.02
     hole_area_m2: float = 0.02
+    # Free cells between two non-free cells that touch only at a corner become occupied
+    plug_diagonal_gaps: bool = True
     # EVG-THIN: bleed obstacles by R cells / follow walls at S cells in open areas
     min_distance: float = 0.0
     max_distance: float | None = None
@@ -163,7 +165,7 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         raise fail("free_thresh", f"<= occupied_thresh ({p.occupied_thresh})")
     if not (is_integer(p.direction_lookahead) and p.direction_lookahead >= 1):
         raise fail("direction_lookahead", "an integer >= 1")
-    for name in ("pruning", "robot_close", "relocate_junctions"):
+    for name in ("pruning", "robot_close", "relocate_junctions", "plug_diagonal_gaps"):
         if not isinstance(getattr(p, name), (bool, np.bool_)):
             raise fail(name, "true or false")
     if p.negate is not None and not (
@@ -235,6 +237,8 @@ def extract(source, config=None, **params) -> Extraction:
         int(round(_px(_px(p.speck_area_m2, res, n_px), res, n_px))),
         int(round(_px(_px(p.hole_area_m2, res, n_px), res, n_px))),
     )
+    if p.plug_diagonal_gaps:
+        classes = sk_stage.plug_diagonal_gaps(classes)
     free = classes == FREE
     if not free.any():
         raise ExtractionError(f"{grid.source}: the map has no free space")

@@ -45,6 +45,33 @@ def clean_specks(classes: np.ndarray, speck_area_px: int, hole_area_px: int) -> 
     return out
 
 
+def plug_diagonal_gaps(classes: np.ndarray) -> np.ndarray:
+    """Close zero-width gaps: where two non-free cells touch only at a corner (a 2x2
+    window, non-free on one diagonal, free on the other), both free cells become
+    OCCUPIED, pass after pass until none is left. Returns a new array.
+
+    Obstacles are 8-connected here (as speck cleaning counts them), so the free
+    space, which the skeleton treats as 8-connected, must not slip between two
+    cells of one obstacle: a ragged SLAM wall would otherwise sprout a loop round
+    every pixel that touches it at a corner, and a 1-px wall drawn diagonally
+    would let the graph through. No robot fits such a gap.
+    """
+    out = classes.copy()
+    while True:
+        free = out == FREE
+        a, b, c, d = free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]
+        main = a & d & ~b & ~c  # free on the main diagonal only
+        anti = b & c & ~a & ~d  # free on the other diagonal only
+        if not (main.any() or anti.any()):
+            return out
+        plug = np.zeros_like(free)
+        plug[:-1, :-1] |= main
+        plug[1:, 1:] |= main
+        plug[:-1, 1:] |= anti
+        plug[1:, :-1] |= anti
+        out[plug] = OCCUPIED
+
+
 def clearance(free: np.ndarray) -> np.ndarray:
     """Euclidean distance (px, float32) of every free pixel to the nearest non-free one.
 
@@ -254,6 +281,7 @@ __all__ = [
     "ExtractionError",
     "Region",
     "clean_specks",
+    "plug_diagonal_gaps",
     "clearance",
     "remove_clusters",
     "select_region",

@@ -504,7 +504,8 @@ def split_crowded(
             if twin_px is None:
                 raise ExtractionError(
                     f"a junction at pixel ({c}, {r}) has {deg[vid]} branches and no room for "
-                    "the vertices they need; is the map a mesh of specks? raise speck_area_m2"
+                    "the vertices they need; is the map a mesh of specks? raise speck_area_m2 "
+                    "or min_distance"
                 )
             if skeleton is not None:  # the link is a new stretch of skeleton
                 skeleton[link[:, 1], link[:, 0]] = True

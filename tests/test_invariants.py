@@ -367,14 +367,50 @@ def x_of_diagonal_corridors() -> np.ndarray:
 
 def test_crossing_of_one_pixel_diagonal_corridors():
     """The documented exception: the crossing's 2x2 block cannot go without cutting a
-    branch (no free cell beside it), so it stays, as one 4-way vertex."""
+    branch (no free cell beside it), so it stays, as one 4-way vertex. (1-px diagonal
+    corridors are zero-width gaps, closed by default: plug_diagonal_gaps off keeps them.)"""
     img = x_of_diagonal_corridors()
-    ex = extract(img)
+    ex = extract(img, plug_diagonal_gaps=False)
     sk = ex.skeleton
     blocks = sk[:-1, :-1] & sk[1:, :-1] & sk[:-1, 1:] & sk[1:, 1:]
     assert blocks.sum() == 1
     assert ex.graph.problems() == []
     assert sorted(ex.graph.degrees().tolist()) == [1, 1, 1, 1, 4]
+
+
+def test_a_pixel_touching_a_wall_at_a_corner_makes_no_loop():
+    """A 1 x 5.5 m corridor at 0.05 m/px with a 1-px pit in its wall and one obstacle
+    pixel below the pit, touching the wall only at corners: one edge, as without them
+    (before plug_diagonal_gaps the skeleton looped through the zero-width gaps)."""
+    img = np.zeros((40, 130), np.uint8)
+    img[10:30, 10:120] = 254
+    clean = extract(img.copy(), resolution=0.05).graph
+    img[9, 60] = 254  # the pit in the upper wall
+    img[10, 60] = 0  # below it: touches the wall at (9, 59) and (9, 61), corners only
+    ex = extract(img, resolution=0.05)
+    assert (ex.graph.n_vertices, ex.graph.n_edges) == (clean.n_vertices, clean.n_edges) == (2, 1)
+    looped = extract(img, resolution=0.05, plug_diagonal_gaps=False).graph
+    assert (looped.n_vertices, looped.n_edges) == (4, 4)
+
+
+def test_a_one_pixel_diagonal_wall_is_not_crossed():
+    """Two rooms split by an 8-connected 1-px diagonal wall: two graphs, no edge across."""
+    img = np.zeros((60, 60), np.uint8)
+    img[5:55, 5:55] = 254
+    for k in range(5, 55):
+        img[k, 59 - k] = 0
+    assert (
+        extract(img, resolution=0.05, keep="all", plug_diagonal_gaps=False).graph.n_components()
+        == 1
+    )
+    ex = extract(img, resolution=0.05, keep="all")
+    assert ex.graph.n_components() == 2
+    wall_side = np.add.outer(np.arange(60), np.arange(60)) < 59  # rows + cols < 59: upper left
+    sides = {bool(wall_side[int(v.row), int(v.col)]) for v in ex.graph.vertices}
+    assert sides == {True, False}
+    for e in ex.graph.edges:
+        side = wall_side[e.path[:, 1], e.path[:, 0]]
+        assert side.all() or not side.any()
 
 
 def test_no_free_space_is_the_only_allowed_failure():

@@ -290,6 +290,62 @@ def test_clean_specks_uses_8_connectivity():
     assert np.array_equal(skeleton.clean_specks(classes, 3, 0), classes)
 
 
+# ---- skeleton.plug_diagonal_gaps ----------------------------------------------------------------
+def _grid(rows: list[str]) -> np.ndarray:
+    """'.' free, '#' occupied, '?' unknown."""
+    code = {".": FREE, "#": OCCUPIED, "?": UNKNOWN}
+    return np.array([[code[c] for c in row] for row in rows], dtype=np.uint8)
+
+
+def test_plug_diagonal_gaps_closes_corner_contacts_only():
+    classes = _grid(
+        [
+            "......",
+            ".#....",
+            "..#...",
+            "......",
+            "....?.",
+            "...#..",
+        ]
+    )
+    before = classes.copy()
+    out = skeleton.plug_diagonal_gaps(classes)
+    assert np.array_equal(classes, before)
+    expected = _grid(
+        [
+            "......",
+            ".##...",
+            ".##...",
+            "......",
+            "...##.",
+            "...##.",
+        ]
+    )
+    expected[4, 4] = UNKNOWN
+    assert np.array_equal(out, expected)
+
+
+def test_plug_diagonal_gaps_leaves_4_connected_walls_and_lone_cells():
+    wall = _grid(["......", ".##...", "..##..", "...##.", "......"])  # a 4-connected staircase
+    assert np.array_equal(skeleton.plug_diagonal_gaps(wall), wall)
+    # a cell touching the image's corner: off the grid is not an obstacle
+    corner = _grid(["#....", ".....", "....#"])
+    assert np.array_equal(skeleton.plug_diagonal_gaps(corner), corner)
+
+
+def test_plug_diagonal_gaps_closes_a_one_pixel_diagonal_wall():
+    """An 8-connected 1-px diagonal wall (as SLAM ray-casting draws them) becomes
+    4-connected: no free path crosses it any more (4- or 8-connected)."""
+    classes = np.full((12, 12), FREE, dtype=np.uint8)
+    for k in range(12):
+        classes[k, 11 - k] = OCCUPIED
+    out = skeleton.plug_diagonal_gaps(classes)
+    n, _ = cv2.connectedComponents((out == FREE).astype(np.uint8), connectivity=8)
+    assert n - 1 == 2
+    n, _ = cv2.connectedComponents((classes == FREE).astype(np.uint8), connectivity=8)
+    assert n - 1 == 1
+
+
 # ---- skeleton.clearance ---------------------------------------------------------------------------
 def test_clearance_small_corridor():
     free = np.zeros((5, 7), dtype=bool)
