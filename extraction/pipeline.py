@@ -278,12 +278,14 @@ def extract(source, config=None, **params) -> Extraction:
     timings["vertices"] = t5 - t4
 
     skel = topology.trace_branches(thin, label, reps, region.top, region.left)
+    skel, empty_loops = topology.drop_empty_loops(skel)
     is_exit = None
     if p.pruning:
         is_exit = _exit_test(classes)
     skel, removed = topology.prune_spurs(
         skel, dist, _px(p.spur_min_m, res, n_px), p.spur_clearance_factor, is_exit=is_exit
     )
+    removed = np.vstack([empty_loops, removed])
     skel = topology.merge_close_junctions(skel, dist, p.junction_merge_factor)
     skeleton = sk_stage.uncrop(thin, region, free.shape)
     if len(removed):

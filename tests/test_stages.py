@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 import pytest
 
-from extraction import kernels, skeleton, tables, topology
+from extraction import extract, kernels, skeleton, tables, topology
 from extraction.graph import (
     DIRECTIONS,
     MapInfo,
@@ -778,6 +778,47 @@ def test_joined_routes_lose_their_detour_at_the_joint():
     # a route with no detour is left as it is
     long = np.array([[c, 0] for c in range(12)] + [[12, 1], [13, 2], [13, 3]])
     assert np.array_equal(topology._join(long[:7], long[6:]), long)
+
+
+def test_drop_empty_loops_keeps_loops_round_a_pixel():
+    """A loop out and back round nothing goes (its pixels no other route uses with it);
+    a diamond round one pixel stays."""
+    from extraction.topology import drop_empty_loops
+
+    def px(*pts):
+        return np.array(pts, dtype=np.int64)
+
+    sk = Skeleton(
+        positions=[(5, 5), (1, 1), (10, 9)],
+        branches=[
+            Branch(1, 0, px((1, 1), (2, 2), (3, 3), (4, 4), (5, 5))),
+            Branch(0, 0, px((5, 5), (4, 4), (3, 3), (4, 3), (4, 4), (5, 5))),
+            Branch(2, 2, px((10, 9), (11, 10), (10, 11), (9, 10), (10, 9))),
+            Branch(0, 2, px((5, 5), (6, 6), (7, 7), (8, 8), (9, 9), (10, 9))),
+        ],
+        vertex_pixels=[px((5, 5)), px((1, 1)), px((10, 9))],
+    )
+    out, removed = drop_empty_loops(sk)
+    assert [(b.u, b.v) for b in out.branches] == [(1, 0), (2, 2), (0, 2)]
+    assert removed.tolist() == [[4, 3]]
+    assert len(sk.branches) == 4  # the input is not modified
+    same, none = drop_empty_loops(out)
+    assert same is out and none.shape == (0, 2)
+
+
+def test_a_rotated_generated_office_has_no_loop_round_nothing():
+    """Office seed 2, turned a quarter: cluster removal left a pixel between two pixels
+    of one junction cluster, which was traced as a loop round nothing (two parallel
+    edges of 2 and 3 px); every loop now goes round an obstacle."""
+    from extraction.compare import empty_cycles
+    from extraction.floorplan import draw_floor
+
+    image = np.ascontiguousarray(np.rot90(draw_floor(2, style="office")))
+    ex = extract(image, resolution=0.05)
+    g = ex.graph
+    pairs = [tuple(sorted((e.u, e.v))) for e in g.edges]
+    assert len(pairs) == len(set(pairs))
+    assert empty_cycles(g, ex.grid.classes != FREE, min_area_m2=0) == []
 
 
 def test_vertices_of_an_x():
