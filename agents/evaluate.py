@@ -176,7 +176,7 @@ def _validate(
                     raise ValueError(f"map {m}, {k} agents: {exc}") from None
                 for policy in learned.values():
                     if policy.observation == mode:
-                        policy.check_env(env)
+                        policy.check_env(env, f"map {m} with {k} agents")
 
 
 def _read_done(csv_path: Path) -> list[dict]:

@@ -35,14 +35,21 @@ class PPOPolicy(Policy):
         # the env's observation="global" adds every vertex's idleness
         self.observation = "global" if "idleness" in spaces else "local"
 
-    def check_env(self, env) -> None:
-        """ValueError unless ``env``'s observations are the ones the model was trained on."""
-        if env.observation_space != self.model.observation_space:
-            ours = {k: s.shape for k, s in env.observation_space.spaces.items()}
-            its = {k: s.shape for k, s in self.model.observation_space.spaces.items()}
+    def check_env(self, env, where: str) -> None:
+        """ValueError unless ``env``'s observations have the keys, shapes and dtypes the
+        model was trained on (bounds may differ: ``agents_at`` is bounded by the team
+        size, and a model plays any team size)."""
+
+        def layout(space) -> dict:
+            return {k: (s.shape, str(s.dtype)) for k, s in space.spaces.items()}
+
+        ours, its = layout(env.observation_space), layout(self.model.observation_space)
+        if ours != its:
+            differ = sorted(k for k in ours.keys() | its.keys() if ours.get(k) != its.get(k))
+            shown = "; ".join(f"{k}: {its.get(k, 'none')} vs {ours.get(k, 'none')}" for k in differ)
             raise ValueError(
-                f"ppo: {self.path} was trained on observations {its}; "
-                f"{env.unwrapped.map_name} with {env.unwrapped.n_agents} agents gives {ours}"
+                f"ppo: {self.path} was trained on other observations than {where} gives "
+                f"(model vs env: {shown})"
             )
 
     def act(self, obs: dict, info: dict) -> int:

@@ -65,10 +65,14 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
         _make_env(cfg["env"], d["seed"])().close()
     except ValueError as exc:
         raise ValueError(f"{config_path}: env: {exc}") from None
-    held = [n for n in ("model.zip", "config.yaml") if (run_dir / n).exists()]
-    if not resume and (held or newest_checkpoint(run_dir) is not None):
-        what = f" ({', '.join(held)})" if held else " (checkpoints)"
-        raise ValueError(f"{run_dir} already holds a run{what}; pass --resume or another -o folder")
+    # a run is a saved model or a checkpoint (config.yaml alone: a start cut short)
+    held = "model.zip" if (run_dir / "model.zip").exists() else None
+    if held is None and newest_checkpoint(run_dir) is not None:
+        held = "checkpoints"
+    if not resume and held:
+        raise ValueError(
+            f"{run_dir} already holds a run ({held}); pass --resume or another -o folder"
+        )
     checkpoint = newest_checkpoint(run_dir) if resume else None
     if resume and checkpoint is None:
         raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")

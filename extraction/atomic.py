@@ -31,10 +31,12 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
 
 
 def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None:
-    """Write several files all or nothing: every temporary file is written and synced
-    before the first replaces its target, so a failure (a full disk, a folder that
-    refuses writes) leaves every target as it was. Errors name the target, not the
-    temporary file."""
+    """Write several files together: every temporary file is written and synced
+    before the first replaces its target, so a failure while writing (a full disk, a
+    folder that refuses writes) leaves every target as it was. The renames come
+    last, one by one; one failing then (a target swapped for a folder meanwhile)
+    leaves the earlier targets replaced. Errors name the target, not the temporary
+    file."""
     staged: list[tuple[str, Path]] = []
     try:
         for target, data in files:

@@ -144,7 +144,7 @@ def _check_destinations(outputs: list[Path], inputs: list[Path]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+        warnings.simplefilter("always", UserWarning)  # the map's problems, once each run
         try:
             summary = run(argv)
         except (ValueError, OSError) as exc:
@@ -152,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
         except MemoryError:
             summary, error = None, "out of memory; crop or downsample the map"
     for warning in caught:  # one line each, not Python's two with the source line
-        print(f"topo-extract: warning: {warning.message}", file=sys.stderr)
+        if issubclass(warning.category, UserWarning):
+            print(f"topo-extract: warning: {warning.message}", file=sys.stderr)
     if summary is None:
         print(f"topo-extract: error: {error}", file=sys.stderr)
         return 2

@@ -108,8 +108,8 @@ def _classes_of(values: np.ndarray, negate, occupied_thresh, free_thresh, mode) 
 
 
 def _header_size(head: bytes) -> tuple[int, int, int, int] | None:
-    """(width, height, file bytes needed or 0 if unknown, PNM maxval or 0) from a PNG or PNM
-    header, else None.
+    """(width, height, file bytes needed or 0 if unknown, the maxval to scale the decoded
+    samples by or 0) from a PNG or PNM header, else None.
 
     Read before decoding, so that a small file claiming a huge image (a PNG of
     zeros compresses ~1000:1) is refused without allocating it.
@@ -140,7 +140,11 @@ def _header_size(head: bytes) -> tuple[int, int, int, int] | None:
     pixel_bytes = {b"4": ((width + 7) // 8) * height, b"5": width * height * sample}
     pixel_bytes[b"6"] = 3 * width * height * sample
     needed = (i + 1 + pixel_bytes[kind]) if kind in pixel_bytes else 0
-    return width, height, needed, 0 if kind in b"14" else values[-1]
+    maxval = 0 if kind in b"14" else values[-1]
+    # OpenCV stretches 8-bit ASCII samples (P2, P3) to 0..255 itself; it returns binary
+    # ones (P5, P6) and 16-bit ASCII ones as stored: only those need the maxval
+    raw = kind in b"56" or maxval > 255
+    return width, height, needed, maxval if raw else 0
 
 
 def _decode_png(data: np.ndarray, path: Path) -> np.ndarray:

@@ -137,18 +137,14 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         if value < 0 or (positive and value == 0):
             raise fail(name, "> 0" if positive else ">= 0")
 
-    for name in (
-        "speck_area_m2",
-        "hole_area_m2",
-        "min_distance",
-        "spur_min_m",
-        "spur_clearance_factor",
-        "junction_merge_factor",
-        "dead_end_extension_m",
-    ):
+    # areas and the extension become pixel counts: they must be finite; the other
+    # lengths and factors may be .inf (all spurs pruned, no subdivision, ...)
+    for name in ("speck_area_m2", "hole_area_m2", "dead_end_extension_m"):
         number(name)
+    for name in ("min_distance", "spur_min_m", "spur_clearance_factor", "junction_merge_factor"):
+        number(name, finite=False)
     number("max_distance", positive=True, allow_none=True, finite=False)
-    number("max_edge_length_m", positive=True, allow_none=True)
+    number("max_edge_length_m", positive=True, allow_none=True, finite=False)
     number("resolution", positive=True, allow_none=True)
     for name in ("occupied_thresh", "free_thresh"):
         number(name, allow_none=True)
@@ -234,8 +230,8 @@ def extract(source, config=None, **params) -> Extraction:
     n_px = grid.classes.size
     classes = sk_stage.clean_specks(
         grid.classes,
-        int(round(_px(_px(p.speck_area_m2, res, n_px), res, n_px))),
-        int(round(_px(_px(p.hole_area_m2, res, n_px), res, n_px))),
+        int(round(_px(p.speck_area_m2 / res, res, n_px))),
+        int(round(_px(p.hole_area_m2 / res, res, n_px))),
     )
     if p.plug_diagonal_gaps:
         classes = sk_stage.plug_diagonal_gaps(classes)

@@ -54,22 +54,35 @@ def plug_diagonal_gaps(classes: np.ndarray) -> np.ndarray:
     space, which the skeleton treats as 8-connected, must not slip between two
     cells of one obstacle: a ragged SLAM wall would otherwise sprout a loop round
     every pixel that touches it at a corner, and a 1-px wall drawn diagonally
-    would let the graph through. No robot fits such a gap.
+    would let the graph through. No robot fits such a gap. The first pass looks at
+    every window, the next ones only at the windows round the cells just plugged,
+    so the work is the image once plus the plugged cells.
     """
     out = classes.copy()
-    while True:
-        free = out == FREE
-        a, b, c, d = free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]
+    free = out == FREE
+    h, w = free.shape
+    if h < 2 or w < 2:
+        return out
+    a, b, c, d = free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]
+    rows, cols = np.nonzero((a & d & ~b & ~c) | (b & c & ~a & ~d))  # window top-left
+    while len(rows):
+        a, b = free[rows, cols], free[rows, cols + 1]
+        c, d = free[rows + 1, cols], free[rows + 1, cols + 1]
         main = a & d & ~b & ~c  # free on the main diagonal only
         anti = b & c & ~a & ~d  # free on the other diagonal only
-        if not (main.any() or anti.any()):
-            return out
-        plug = np.zeros_like(free)
-        plug[:-1, :-1] |= main
-        plug[1:, 1:] |= main
-        plug[:-1, 1:] |= anti
-        plug[1:, :-1] |= anti
-        out[plug] = OCCUPIED
+        plug_r = np.concatenate([rows[main], rows[main] + 1, rows[anti], rows[anti] + 1])
+        plug_c = np.concatenate([cols[main], cols[main] + 1, cols[anti] + 1, cols[anti]])
+        if not len(plug_r):
+            break
+        free[plug_r, plug_c] = False
+        out[plug_r, plug_c] = OCCUPIED
+        # the windows that hold a plugged cell are the only ones that changed
+        near_r = (plug_r[:, None] + np.array([-1, -1, 0, 0])).ravel()
+        near_c = (plug_c[:, None] + np.array([-1, 0, -1, 0])).ravel()
+        inside = (near_r >= 0) & (near_r < h - 1) & (near_c >= 0) & (near_c < w - 1)
+        flat = np.unique(near_r[inside] * (w - 1) + near_c[inside])
+        rows, cols = flat // (w - 1), flat % (w - 1)
+    return out
 
 
 def clearance(free: np.ndarray) -> np.ndarray:

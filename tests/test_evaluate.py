@@ -305,8 +305,15 @@ def test_a_model_with_global_observations_is_evaluated_with_them(tmp_path):
     model.save(path)
     rows = evaluate(["lab"], [2], [f"ppo:{path}"], seeds=1, horizon=60, workers=1, progress=False)
     assert rows[0]["visits"] > 0
+    # a model plays any team size (only the observations' shapes must fit)
+    rows = evaluate(
+        ["lab"], [1, 3], [f"ppo:{path}"], seeds=1, horizon=60, workers=1, progress=False
+    )
+    assert [r["n_agents"] for r in rows] == [1, 3]
     out = tmp_path / "office"
-    with pytest.raises(ValueError, match=r"was trained on observations .*'idleness': \(\d+,\)"):
+    with pytest.raises(
+        ValueError, match=r"other observations than map office with 2 agents.*idleness"
+    ):
         evaluate(["office"], [2], [f"ppo:{path}"], seeds=1, horizon=60, out_dir=out, progress=False)
     assert not out.exists()
 

@@ -77,18 +77,25 @@ def test_grey_levels_stay_uint8(tmp_path):
         np.testing.assert_array_equal(out, grey)
 
 
-def pgm(path, values: np.ndarray, maxval: int) -> None:
+def pgm(path, values: np.ndarray, maxval: int, ascii: bool = False) -> None:
     h, w = values.shape
+    if ascii:
+        rows = "\n".join(" ".join(map(str, row)) for row in values)
+        path.write_text(f"P2\n{w} {h}\n{maxval}\n{rows}\n")
+        return
     dtype = ">u2" if maxval > 255 else np.uint8
     path.write_bytes(f"P5\n{w} {h}\n{maxval}\n".encode() + values.astype(dtype).tobytes())
 
 
+@pytest.mark.parametrize("ascii", [False, True], ids=["P5", "P2"])
 @pytest.mark.parametrize("maxval", [100, 255, 1000, 65535])
-def test_pgm_samples_are_scaled_by_the_header_maxval(tmp_path, maxval):
+def test_pgm_samples_are_scaled_by_the_header_maxval(tmp_path, maxval, ascii):
     values = np.array([[0, maxval // 2, maxval]] * 3)
-    pgm(tmp_path / "m.pgm", values, maxval)
+    pgm(tmp_path / "m.pgm", values, maxval, ascii)
     out = _read_image(tmp_path / "m.pgm")
-    np.testing.assert_allclose(out[0], [0, 255 * (maxval // 2) / maxval, 255], rtol=1e-6)
+    # OpenCV decodes 8-bit ASCII samples to whole grey levels already (rounded)
+    atol = 0.5 if ascii and maxval <= 255 else 1e-3
+    np.testing.assert_allclose(out[0], [0, 255 * (maxval // 2) / maxval, 255], atol=atol)
     grid = load_map(write_yaml(tmp_path, "m.pgm"))
     assert grid.classes[0].tolist() == [OCCUPIED, UNKNOWN, FREE]
 

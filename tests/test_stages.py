@@ -333,6 +333,45 @@ def test_plug_diagonal_gaps_leaves_4_connected_walls_and_lone_cells():
     assert np.array_equal(skeleton.plug_diagonal_gaps(corner), corner)
 
 
+def _plug_by_full_passes(classes: np.ndarray) -> np.ndarray:
+    """The definition: every window, every pass, until no window is a corner contact."""
+    out = classes.copy()
+    while True:
+        free = out == FREE
+        a, b, c, d = free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]
+        main, anti = a & d & ~b & ~c, b & c & ~a & ~d
+        if not (main.any() or anti.any()):
+            return out
+        plug = np.zeros_like(free)
+        plug[:-1, :-1] |= main
+        plug[1:, 1:] |= main
+        plug[:-1, 1:] |= anti
+        plug[1:, :-1] |= anti
+        out[plug] = OCCUPIED
+
+
+def test_plug_diagonal_gaps_matches_the_definition():
+    """Random maps, and a comb whose plugs set off one another along a 1-px corridor
+    (each pass makes the next contact): the windowed passes give what full passes give."""
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        classes = rng.choice(
+            [FREE, OCCUPIED, UNKNOWN],
+            size=(rng.integers(2, 30), rng.integers(2, 30)),
+            p=[0.6, 0.3, 0.1],
+        ).astype(np.uint8)
+        np.testing.assert_array_equal(
+            skeleton.plug_diagonal_gaps(classes), _plug_by_full_passes(classes)
+        )
+    comb = np.full((9, 200), FREE, np.uint8)
+    comb[3, 0::2] = OCCUPIED
+    comb[5, 1::2] = OCCUPIED
+    comb[4, 0] = OCCUPIED
+    out = skeleton.plug_diagonal_gaps(comb)
+    np.testing.assert_array_equal(out, _plug_by_full_passes(comb))
+    assert (out[4] == OCCUPIED).sum() > 150  # the chain ran along the corridor
+
+
 def test_plug_diagonal_gaps_closes_a_one_pixel_diagonal_wall():
     """An 8-connected 1-px diagonal wall (as SLAM ray-casting draws them) becomes
     4-connected: no free path crosses it any more (4- or 8-connected)."""

@@ -35,8 +35,13 @@ def test_a_finished_run_is_not_overwritten_without_resume(tmp_path, capfd):
     saved = (run / "model.zip").read_bytes()
     capfd.readouterr()
     assert main([write(tmp_path, no_checkpoints), "-o", str(run)]) == 2
-    assert "already holds a run (model.zip, config.yaml)" in capfd.readouterr().err
+    assert "already holds a run (model.zip)" in capfd.readouterr().err
     assert (run / "model.zip").read_bytes() == saved
+    # a start cut short before anything was saved (config.yaml alone) can start again
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "config.yaml").write_text("seed: 0\n")
+    assert main([write(tmp_path, no_checkpoints), "-o", str(cut)]) == 0
 
 
 def test_train_checkpoint_and_resume(tmp_path):

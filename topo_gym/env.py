@@ -12,7 +12,7 @@ import numpy as np
 from gymnasium import spaces
 
 from extraction.graph import DIRECTIONS
-from extraction.yamlio import did_you_mean, finite_number
+from extraction.yamlio import did_you_mean, finite_number, is_integer
 
 from .layout import N_SLOTS, Layout
 from .maps import resolve
@@ -115,7 +115,7 @@ class TopoPatrolEnv(gym.Env):
             raise ValueError(
                 f"render_mode={render_mode!r}: expected one of {self.metadata['render_modes']}"
             )
-        if isinstance(n_agents, bool) or not isinstance(n_agents, (int, np.integer)):
+        if not is_integer(n_agents):
             raise ValueError(f"n_agents must be an integer, got {n_agents!r}")
         if not (finite_number(speed) and speed > 0):
             raise ValueError(f"speed must be a number > 0 (m/s), got {speed!r}")
