@@ -6,15 +6,19 @@ total_timesteps, n_envs, vec_env, checkpoint_every, device, progress_bar), an
 arguments of sb3-contrib's MaskablePPO; ``policy_kwargs.net_arch`` as a list or
 a dict, ``activation_fn`` by name); see :mod:`agents.train_config`.
 A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
-``tb/`` (TensorBoard logs) and ``model.zip``; ``--resume`` continues from the
-newest checkpoint up to ``total_timesteps``.
+``tb/`` (TensorBoard logs) and ``model.zip``; ``--resume`` continues from
+model.zip or the newest checkpoint, whichever holds more steps, up to
+``total_timesteps``, with the run's config (only ``RESUMABLE_CHANGES`` may
+differ). Ctrl-C saves the model so far as a checkpoint.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
+import zipfile
 from pathlib import Path
 
 import yaml
@@ -23,7 +27,7 @@ from extraction.atomic import atomic_write_text
 
 from .train_config import load_config, policy_arguments
 
-__all__ = ["load_config", "main", "newest_checkpoint", "train"]
+__all__ = ["load_config", "main", "newest_checkpoint", "resume_point", "saved_steps", "train"]
 
 
 def _make_env(env_kwargs: dict, seed: int):
@@ -47,6 +51,36 @@ def newest_checkpoint(run_dir: Path) -> Path | None:
         if m and int(m.group(1)) > best_steps:
             best, best_steps = p, int(m.group(1))
     return best
+
+
+def saved_steps(model_zip: Path) -> int:
+    """The ``num_timesteps`` an SB3 model file was saved at (read from its ``data`` entry)."""
+    with zipfile.ZipFile(model_zip) as z:
+        return int(json.loads(z.read("data"))["num_timesteps"])
+
+
+def resume_point(run_dir: Path) -> Path | None:
+    """What ``--resume`` continues from: model.zip or the newest checkpoint, whichever
+    was saved at more steps (a checkpoint is taken mid-rollout, model.zip at the end)."""
+    found = [p for p in (run_dir / "model.zip", newest_checkpoint(run_dir)) if p and p.is_file()]
+    return max(found, key=saved_steps) if found else None
+
+
+# defaults a resumed run may change; everything else must match the run's config.yaml
+RESUMABLE_CHANGES = ("total_timesteps", "progress_bar", "checkpoint_every", "device")
+
+
+def _changes(cfg: dict, saved: dict) -> list[str]:
+    """Dotted keys whose values differ between ``cfg`` and the run's ``saved`` config."""
+    out = []
+    for block in ("defaults", "env", "ppo"):
+        new, old = cfg.get(block) or {}, saved.get(block) or {}
+        for key in sorted(new.keys() | old.keys()):
+            if block == "defaults" and key in RESUMABLE_CHANGES:
+                continue
+            if new.get(key) != old.get(key):
+                out.append(f"{block}.{key} ({old.get(key)!r} in the run, {new.get(key)!r} now)")
+    return out
 
 
 def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
@@ -73,9 +107,19 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
         raise ValueError(
             f"{run_dir} already holds a run ({held}); pass --resume or another -o folder"
         )
-    checkpoint = newest_checkpoint(run_dir) if resume else None
+    checkpoint = resume_point(run_dir) if resume else None
     if resume and checkpoint is None:
-        raise ValueError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+        raise ValueError(f"--resume: nothing to resume in {run_dir} (no model.zip, no checkpoint)")
+    if resume and (run_dir / "config.yaml").is_file():
+        changed = _changes(cfg, yaml.safe_load((run_dir / "config.yaml").read_text()) or {})
+        if changed:
+            raise ValueError(
+                f"--resume: {config_path} differs from {run_dir / 'config.yaml'} in "
+                f"{'; '.join(changed)}; a resumed run may change only "
+                f"{', '.join(RESUMABLE_CHANGES)} (start another -o folder for the rest)"
+            )
+    if d["device"].startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"{config_path}: defaults: device {d['device']}: no CUDA device here")
     torch.set_num_threads(1)
     vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
     venv = vec_cls([_make_env(cfg["env"], d["seed"] + i) for i in range(d["n_envs"])])
@@ -101,12 +145,18 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(run_dir / "config.yaml", yaml.safe_dump(cfg, sort_keys=False))
     remaining = d["total_timesteps"] - model.num_timesteps
-    if remaining > 0:
-        callback = CheckpointCallback(
-            max(1, d["checkpoint_every"] // d["n_envs"]),
-            str(run_dir / "checkpoints"),
-            name_prefix="model",
-        )
+    out = run_dir / "model.zip"
+    if remaining <= 0:
+        venv.close()
+        if checkpoint != out:  # never replace a newer model.zip with an older model
+            model.save(out)
+        return out
+    callback = CheckpointCallback(
+        max(1, d["checkpoint_every"] // d["n_envs"]),
+        str(run_dir / "checkpoints"),
+        name_prefix="model",
+    )
+    try:
         model.learn(
             remaining,
             callback=callback,
@@ -114,10 +164,19 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
             progress_bar=bool(d["progress_bar"]),
             tb_log_name="ppo",
         )
-    out = run_dir / "model.zip"
+    except KeyboardInterrupt:
+        kept = run_dir / "checkpoints" / f"model_{model.num_timesteps}_steps.zip"
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        model.save(kept)
+        venv.close()
+        raise Interrupted(f"interrupted at {model.num_timesteps} steps; saved {kept}") from None
     model.save(out)
     venv.close()
     return out
+
+
+class Interrupted(Exception):
+    """Training stopped by Ctrl-C; the model so far was saved as a checkpoint."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -137,6 +196,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError, ImportError) as exc:
         print(f"topo-train: error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(f"topo-train: {exc} (continue with --resume)", file=sys.stderr)
+        return 130
     print(f"saved {model} (evaluate it: topo-eval --policies ppo:{model} ...)")
     return 0
 

@@ -123,6 +123,11 @@ def _check_ppo(ppo: dict, where: str) -> None:
     for key, value in ppo.items():
         if key in _PPO_RULES and not _PPO_RULES[key][1](value):
             raise ValueError(f"{where}: {key} must be {_PPO_RULES[key][0]}, got {value!r}")
+    if ppo.get("normalize_advantage", True) and ppo.get("batch_size") == 1:
+        raise ValueError(
+            f"{where}: batch_size must be >= 2 with normalize_advantage (the advantages of "
+            "a batch of one have no spread), got 1"
+        )
     kwargs = ppo.get("policy_kwargs")
     if kwargs is None:
         return

@@ -121,3 +121,100 @@ def test_configs_in_the_repo_load():
     for path in (Path(__file__).resolve().parents[1] / "configs" / "train").glob("*.yaml"):
         cfg = load_config(path)
         assert cfg["env"]["map"] and cfg["defaults"]["total_timesteps"] > 0
+
+
+BASE = {
+    "defaults": {
+        "seed": 0,
+        "total_timesteps": 256,
+        "n_envs": 2,
+        "checkpoint_every": 100,
+        "progress_bar": False,
+    },
+    "env": {"map": "lab", "n_agents": 2, "horizon": 60},
+    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}},
+}
+
+
+def with_defaults(doc: dict, **defaults) -> dict:
+    return {**doc, "defaults": {**doc["defaults"], **defaults}}
+
+
+def test_resume_continues_from_the_newest_of_model_and_checkpoints(tmp_path, capfd):
+    """Checkpoints are taken mid-rollout (here at 100 and 200 steps), model.zip at the end
+    (256): --resume takes model.zip, never replaces it with an older model, and a run
+    without any checkpoint can be extended too."""
+    from agents.train import resume_point, saved_steps
+
+    run = tmp_path / "run"
+    assert main([write(tmp_path, BASE), "-o", str(run)]) == 0
+    assert saved_steps(run / "model.zip") == 256 and resume_point(run) == run / "model.zip"
+    finished = (run / "model.zip").read_bytes()
+    assert main([write(tmp_path, BASE), "-o", str(run), "--resume"]) == 0
+    assert (run / "model.zip").read_bytes() == finished
+    assert (
+        main(
+            [write(tmp_path, with_defaults(BASE, total_timesteps=512)), "-o", str(run), "--resume"]
+        )
+        == 0
+    )
+    assert 512 <= saved_steps(run / "model.zip") < 512 + 128
+    lone = tmp_path / "lone"
+    quiet = with_defaults(BASE, checkpoint_every=100_000)
+    assert main([write(tmp_path, quiet), "-o", str(lone)]) == 0
+    assert not any((lone / "checkpoints").glob("*.zip"))
+    assert (
+        main(
+            [
+                write(tmp_path, with_defaults(quiet, total_timesteps=384)),
+                "-o",
+                str(lone),
+                "--resume",
+            ]
+        )
+        == 0
+    )
+    assert saved_steps(lone / "model.zip") >= 384
+
+
+def test_resume_refuses_a_changed_config(tmp_path, capfd):
+    run = tmp_path / "run"
+    assert main([write(tmp_path, BASE), "-o", str(run)]) == 0
+    capfd.readouterr()
+    changed = {
+        **BASE,
+        "ppo": {**BASE["ppo"], "gamma": 0.5},
+        "env": {**BASE["env"], "map": "office"},
+    }
+    assert main([write(tmp_path, changed), "-o", str(run), "--resume"]) == 2
+    err = capfd.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert "env.map ('lab' in the run, 'office' now)" in err and "ppo.gamma" in err
+    assert yaml.safe_load((run / "config.yaml").read_text())["ppo"]["gamma"] == 0.99  # unchanged
+
+
+def test_numbers_in_e_notation_and_a_batch_of_one(tmp_path, capfd):
+    path = tmp_path / "cfg.yaml"
+    path.write_text("ppo:\n  learning_rate: 1e-3\n  ent_coef: 5e-3\n")
+    cfg = load_config(path)
+    assert cfg["ppo"]["learning_rate"] == 0.001 and cfg["ppo"]["ent_coef"] == 0.005
+    path.write_text("ppo:\n  batch_size: 1\n")
+    assert main([str(path), "-o", str(tmp_path / "run")]) == 2
+    assert "batch_size must be >= 2" in capfd.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+def test_ctrl_c_saves_a_checkpoint_to_resume_from(tmp_path, capfd, monkeypatch):
+    from sb3_contrib import MaskablePPO
+
+    def interrupted(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(MaskablePPO, "learn", interrupted)
+    run = tmp_path / "run"
+    assert main([write(tmp_path, BASE), "-o", str(run)]) == 130
+    err = capfd.readouterr().err
+    assert err.startswith("topo-train: interrupted at 0 steps; saved ") and "--resume" in err
+    assert newest_checkpoint(run) is not None
+    monkeypatch.undo()
+    assert main([write(tmp_path, BASE), "-o", str(run), "--resume"]) == 0
