@@ -22,7 +22,7 @@ DEFAULT_FREE_THRESH = 0.196
 DEFAULT_RESOLUTION = 0.05
 
 # Refuse maps that would not fit the documented memory bound (see docs/extraction.md):
-# benchmarks/memory.py measures about 35 bytes per pixel at the peak, 3.5 GB here.
+# benchmarks/memory.py measures 30-38 bytes per pixel at the peak, 3.5-3.8 GB here.
 MAX_PIXELS = 100_000_000
 
 IMAGE_SUFFIXES = (".pgm", ".png", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff", ".ppm")
