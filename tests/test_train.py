@@ -123,21 +123,12 @@ def test_configs_in_the_repo_load():
         assert cfg["env"]["map"] and cfg["defaults"]["total_timesteps"] > 0
 
 
-BASE = {
-    "defaults": {
-        "seed": 0,
-        "total_timesteps": 256,
-        "n_envs": 2,
-        "checkpoint_every": 100,
-        "progress_bar": False,
-    },
-    "env": {"map": "lab", "n_agents": 2, "horizon": 60},
-    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}},
-}
-
-
 def with_defaults(doc: dict, **defaults) -> dict:
     return {**doc, "defaults": {**doc["defaults"], **defaults}}
+
+
+# two envs, checkpoints mid-rollout (100 and 200 steps), the model at 256
+BASE = with_defaults(TINY, total_timesteps=256, n_envs=2, checkpoint_every=100)
 
 
 def test_resume_continues_from_the_newest_of_model_and_checkpoints(tmp_path, capfd):
