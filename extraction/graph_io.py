@@ -86,6 +86,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from .atomic import atomic_write_text
 from .graph import TopoGraph
 from .graph_file import _graph_file_text, read_graph_file, write_graph_file
 from .graph_io_common import JSON_FORMAT, JSON_VERSION, SUPPORTED_SUFFIXES, GraphFormatError
@@ -137,8 +138,4 @@ def graph_text(graph: TopoGraph, path: str | os.PathLike[str]) -> str:
 
 def save_graph(graph: TopoGraph, path: str | os.PathLike[str]) -> None:
     """Write ``graph`` as ``.graph`` (patrolling_sim) or ``.json`` (TopoPatrol), atomically."""
-    path = Path(path)
-    if _suffix(path) == ".graph":
-        write_graph_file(graph, path)
-    else:
-        write_json(graph, path)
+    atomic_write_text(path, graph_text(graph, path))
