@@ -38,38 +38,36 @@ def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None
     leaves the earlier targets replaced. Errors name the target, not the temporary
     file."""
     staged: list[tuple[str, Path]] = []
+    path = None  # the target being written, named in an error
     try:
         for target, data in files:
             path = Path(target)
-            try:
-                fd, tmp_name = tempfile.mkstemp(
-                    prefix=f".{path.name}.", suffix=".tmp", dir=path.parent
-                )
-            except OSError as exc:
-                raise OSError(f"{path}: cannot write ({exc.strerror})") from None
+            fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
             staged.append((tmp_name, path))
-            try:
-                with os.fdopen(fd, "wb") as f:
-                    f.write(bytes(data))
-                    f.flush()
-                    os.fsync(f.fileno())
-                os.chmod(tmp_name, _target_mode(path))
-            except OSError as exc:
-                raise OSError(f"{path}: cannot write ({exc.strerror})") from None
+            with os.fdopen(fd, "wb") as f:
+                f.write(bytes(data))
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(tmp_name, _target_mode(path))
         for tmp_name, path in staged:
-            try:
-                os.replace(tmp_name, path)
-            except OSError as exc:
-                raise OSError(f"{path}: cannot write ({exc.strerror})") from None
+            os.replace(tmp_name, path)
+    except OSError as exc:
+        _discard(staged)
+        raise OSError(f"{path}: cannot write ({exc.strerror})") from None
     except BaseException:
-        for tmp_name, _ in staged:
-            try:
-                os.unlink(tmp_name)
-            except OSError:
-                pass
+        _discard(staged)
         raise
     for directory in {path.parent for _, path in staged}:
         _fsync_directory(directory)
+
+
+def _discard(staged: list[tuple[str, Path]]) -> None:
+    """Remove the temporary files of a write that failed (those already renamed are gone)."""
+    for tmp_name, _ in staged:
+        try:
+            os.unlink(tmp_name)
+        except OSError:
+            pass
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str, encoding: str = "utf-8") -> None:
