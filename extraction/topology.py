@@ -183,6 +183,14 @@ def trace_branches(
     return Skeleton(positions, branches, vertex_pixels)
 
 
+def _pixels_in(pixels: np.ndarray, others: list[np.ndarray]) -> np.ndarray:
+    """Bool mask: which of the (k, 2) (col, row) ``pixels`` appear in any of ``others``."""
+    pool = np.vstack([*others, np.zeros((0, 2), np.int64)]).astype(np.int64)
+    pixels = pixels.astype(np.int64)
+    key = 1 << 32
+    return np.isin(pixels[:, 0] * key + pixels[:, 1], pool[:, 0] * key + pool[:, 1])
+
+
 def _encloses_nothing(path: np.ndarray) -> bool:
     """True if the closed pixel route ``path`` surrounds no pixel (4-connected)."""
     lo = path.min(axis=0) - 1
@@ -208,9 +216,7 @@ def drop_empty_loops(sk: Skeleton) -> tuple[Skeleton, np.ndarray]:
     keep = [b for b, e in zip(sk.branches, empty, strict=True) if not e]
     dropped = np.vstack([b.path for b, e in zip(sk.branches, empty, strict=True) if e])
     # a pixel stays if a kept route or a vertex cluster still uses it
-    used = np.vstack([b.path for b in keep] + list(sk.vertex_pixels) + [np.zeros((0, 2), np.int64)])
-    code = 1 << 32
-    gone = ~np.isin(dropped[:, 0] * code + dropped[:, 1], used[:, 0] * code + used[:, 1])
+    gone = ~_pixels_in(dropped, [b.path for b in keep] + list(sk.vertex_pixels))
     return Skeleton(list(sk.positions), keep, list(sk.vertex_pixels)), dropped[gone]
 
 
@@ -310,10 +316,7 @@ def prune_spurs(
             end = b.u if deg[b.u] == 1 else b.v
             junction = b.v if end == b.u else b.u
             keep[end] = False
-            pts = b.path
-            jpix = sk.vertex_pixels[junction]
-            on_junction = (pts[:, None, :] == jpix[None, :, :]).all(axis=2).any(axis=1)
-            removed.append(pts[~on_junction])
+            removed.append(b.path[~_pixels_in(b.path, [sk.vertex_pixels[junction]])])
             junctions.append(junction)
         deg = sk.degrees()
         for j in set(junctions):
@@ -323,12 +326,8 @@ def prune_spurs(
     # passes through any more.
     gone = np.flatnonzero(~keep)
     if len(gone):
-        route = np.vstack([b.path for b in sk.branches] or [np.zeros((0, 2), np.int64)])
-        cluster = np.vstack([sk.vertex_pixels[v] for v in gone]).astype(np.int64)
-        routed = np.isin(
-            cluster[:, 0] * (1 << 32) + cluster[:, 1], route[:, 0] * (1 << 32) + route[:, 1]
-        )
-        removed.append(cluster[~routed])
+        cluster = np.vstack([sk.vertex_pixels[v] for v in gone])
+        removed.append(cluster[~_pixels_in(cluster, [b.path for b in sk.branches])])
     return _renumber(sk, keep), (np.vstack(removed) if removed else np.zeros((0, 2), np.int64))
 
 
