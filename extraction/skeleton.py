@@ -45,6 +45,12 @@ def clean_specks(classes: np.ndarray, speck_area_px: int, hole_area_px: int) -> 
     return out
 
 
+def _corner_contacts(a, b, c, d) -> tuple[np.ndarray, np.ndarray]:
+    """For 2x2 windows of free flags (a b / c d): free on the main diagonal only, and
+    free on the other diagonal only."""
+    return a & d & ~b & ~c, b & c & ~a & ~d
+
+
 def plug_diagonal_gaps(classes: np.ndarray) -> np.ndarray:
     """Close zero-width gaps: where two non-free cells touch only at a corner (a 2x2
     window, non-free on one diagonal, free on the other), both free cells become
@@ -63,13 +69,12 @@ def plug_diagonal_gaps(classes: np.ndarray) -> np.ndarray:
     h, w = free.shape
     if h < 2 or w < 2:
         return out
-    a, b, c, d = free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:]
-    rows, cols = np.nonzero((a & d & ~b & ~c) | (b & c & ~a & ~d))  # window top-left
+    main, anti = _corner_contacts(free[:-1, :-1], free[:-1, 1:], free[1:, :-1], free[1:, 1:])
+    rows, cols = np.nonzero(main | anti)  # window top-left
     while len(rows):
-        a, b = free[rows, cols], free[rows, cols + 1]
-        c, d = free[rows + 1, cols], free[rows + 1, cols + 1]
-        main = a & d & ~b & ~c  # free on the main diagonal only
-        anti = b & c & ~a & ~d  # free on the other diagonal only
+        main, anti = _corner_contacts(
+            free[rows, cols], free[rows, cols + 1], free[rows + 1, cols], free[rows + 1, cols + 1]
+        )
         plug_r = np.concatenate([rows[main], rows[main] + 1, rows[anti], rows[anti] + 1])
         plug_c = np.concatenate([cols[main], cols[main] + 1, cols[anti] + 1, cols[anti]])
         if not len(plug_r):
