@@ -24,6 +24,7 @@ from pathlib import Path
 import yaml
 
 from extraction.atomic import atomic_write_text
+from extraction.yamlio import read_mapping
 
 from .train_config import load_config, policy_arguments
 
@@ -100,18 +101,17 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
     except ValueError as exc:
         raise ValueError(f"{config_path}: env: {exc}") from None
     # a run is a saved model or a checkpoint (config.yaml alone: a start cut short)
-    held = "model.zip" if (run_dir / "model.zip").exists() else None
-    if held is None and newest_checkpoint(run_dir) is not None:
-        held = "checkpoints"
-    if not resume and held:
+    held = resume_point(run_dir)
+    if not resume and held is not None:
         raise ValueError(
-            f"{run_dir} already holds a run ({held}); pass --resume or another -o folder"
+            f"{run_dir} already holds a run ({held.relative_to(run_dir)}); "
+            "pass --resume or another -o folder"
         )
-    checkpoint = resume_point(run_dir) if resume else None
+    checkpoint = held if resume else None
     if resume and checkpoint is None:
         raise ValueError(f"--resume: nothing to resume in {run_dir} (no model.zip, no checkpoint)")
     if resume and (run_dir / "config.yaml").is_file():
-        changed = _changes(cfg, yaml.safe_load((run_dir / "config.yaml").read_text()) or {})
+        changed = _changes(cfg, read_mapping(run_dir / "config.yaml"))
         if changed:
             raise ValueError(
                 f"--resume: {config_path} differs from {run_dir / 'config.yaml'} in "
