@@ -287,9 +287,12 @@ class TopoPatrolEnv(gym.Env):
 
     def action_masks(self) -> np.ndarray:
         """Legal directions for the agent deciding now (sb3-contrib's convention)."""
+        self._require_started()
+        return self.layout.mask[self.sim.position[self._focus_agent()]].copy()
+
+    def _require_started(self) -> None:
         if not hasattr(self.sim, "position"):
             raise RuntimeError("TopoPatrol-v0: the episode is not started; call reset()")
-        return self.layout.mask[self.sim.position[self._focus_agent()]].copy()
 
     def _focus_agent(self) -> int:
         """The agent deciding now; once the episode is over, the next one to arrive."""
@@ -301,8 +304,7 @@ class TopoPatrolEnv(gym.Env):
     def metrics(self) -> dict[str, float]:
         """Every metric over [warmup, now] (the horizon at an episode's end); the window
         must not be empty, so ask once simulated time has passed the warm-up."""
-        if not hasattr(self.sim, "position"):
-            raise RuntimeError("TopoPatrol-v0: the episode is not started; call reset()")
+        self._require_started()
         if self.sim.tick <= self.warmup_ticks:
             now = self.sim.tick * self.seconds_per_tick
             raise RuntimeError(
