@@ -207,6 +207,10 @@ class ConcurrentBayesianLearning(Policy):
 
     def reset(self, env, seed: int | None = None) -> None:
         super().reset(env, seed)
+        if not self.env.keep_log:
+            raise ValueError(
+                "CBLS learns from the visit log: make the env with keep_log=True (the default)"
+            )
         lay = self.layout
         n = lay.n_vertices
         self.neighbours = distinct_neighbours(lay)

@@ -407,3 +407,135 @@ def test_poses_file_malformed(cumberland, tmp_path):
     path.write_text("cumberland_1: [2.3, 21.6, 4.0]\n")
     with pytest.raises(ValueError, match=r"odd number of coordinates"):
         _make_and_reset(map=cumberland, n_agents=1, start="poses:cumberland_1", initial_poses=path)
+
+
+# ---- hardening: episode length, types, use before reset, long episodes ----------------------
+
+
+def test_one_tick_or_less_per_episode_is_refused_naming_the_factors(tmp_path):
+    """An episode must last at least one pixel step (it divided by zero below one)."""
+    with pytest.raises(ValueError, match=r"^horizon=1e-12 s, speed=1 m/s and the map's") as err:
+        make(horizon=1e-12)
+    assert "at least one step" in str(err.value) and "0.05 m/px" in str(err.value)
+    with pytest.raises(ValueError, match=r"^horizon=1800 s, speed=1e-300 m/s .*at least one"):
+        make(speed=1e-300)
+    graph = straight_graph([(10, 10), (20, 10)], [(0, 1)])
+    huge = build_graph(
+        [(10, 10), (20, 10)], [(0, 1, np.array([[10, 10], [20, 10]]))], MapInfo(100, 100, 1e300)
+    )
+    with pytest.raises(ValueError, match=r"resolution 1e\+300 m/px .*at least one step"):
+        TopoPatrolEnv(map=huge, horizon=60)
+    # exactly one step is an episode: a single decision, then truncation
+    env = TopoPatrolEnv(map=graph, horizon=0.1)
+    assert env.horizon_ticks == 1
+    env.reset(seed=0)
+    *_, truncated, info = env.step(int(env.action_masks().argmax()))
+    assert truncated and info["metrics"]["agi"] == pytest.approx(0.05)
+
+
+def test_more_than_1e10_ticks_per_episode_is_refused():
+    graph = straight_graph([(10, 10), (20, 10)], [(0, 1)])  # 0.1 m/px
+    assert TopoPatrolEnv(map=graph, horizon=1e9).horizon_ticks == 10**10  # the limit itself
+    with pytest.raises(ValueError, match=r"^horizon=1e\+09 s, speed=2 m/s .* at most 1e\+10"):
+        TopoPatrolEnv(map=graph, horizon=1e9, speed=2)
+    with pytest.raises(ValueError, match=r"^horizon=1e\+300 s.* at most 1e\+10 per episode"):
+        make(horizon=1e300)
+    tiny = build_graph(
+        [(10, 10), (20, 10)], [(0, 1, np.array([[10, 10], [20, 10]]))], MapInfo(100, 100, 1e-300)
+    )
+    with pytest.raises(ValueError, match=r"resolution 1e-300 m/px .* at most 1e\+10"):
+        TopoPatrolEnv(map=tiny, horizon=60)
+
+
+@pytest.mark.parametrize("render_mode", ["ansi", "rgb_array"])
+def test_render_before_reset_says_so(render_mode):
+    env = TopoPatrolEnv(render_mode=render_mode)
+    with pytest.raises(RuntimeError, match=r"not started; call reset\(\)"):
+        env.render()
+
+
+def test_step_and_incremental_metrics_before_reset_say_so():
+    env = TopoPatrolEnv()
+    with pytest.raises(RuntimeError, match=r"^TopoPatrol-v0: the episode is not started; call"):
+        env.step(0)
+    with pytest.raises(RuntimeError, match=r"not started; call reset\(\)"):
+        env.incremental_metrics()
+
+
+def test_step_after_the_end_says_the_episode_is_over():
+    graph = straight_graph([(10, 10), (20, 10)], [(0, 1)])
+    env = TopoPatrolEnv(map=graph, horizon=0.1)
+    env.reset(seed=0)
+    env.step(int(env.action_masks().argmax()))
+    with pytest.raises(RuntimeError, match=r"^TopoPatrol-v0: the episode is over; call reset"):
+        env.step(int(env.action_masks().argmax()))
+
+
+@pytest.mark.parametrize("options", [5, "start", [("start", "random")]])
+def test_reset_options_must_be_a_dict(options):
+    with pytest.raises(ValueError, match=r"^reset\(options=\.\.\.\) must be a dict or None"):
+        make().reset(seed=0, options=options)
+
+
+def test_reset_options_unknown_key_suggests():
+    with pytest.raises(ValueError, match=r"^reset\(options=\.\.\.\): unknown key 'strat'") as err:
+        make().reset(seed=0, options={"strat": "random"})
+    assert "did you mean 'start'" in str(err.value)
+
+
+@pytest.mark.parametrize("start", [[0.7, 1.2], [True, False], [0, 1.0], [np.float64(1), 2], 3])
+def test_start_ids_must_be_integers(start):
+    with pytest.raises(ValueError, match=r"^start must be .*a list of integer vertex ids"):
+        make(n_agents=2, start=start)
+    with pytest.raises(ValueError, match=r"^start must be .*a list of integer vertex ids"):
+        make(n_agents=2).reset(seed=0, options={"start": start})
+
+
+def test_start_ids_as_numpy_integers_are_accepted():
+    env = make(n_agents=2, start=np.array([3, 5])).unwrapped
+    env.reset(seed=0)
+    assert env.sim.position == [3, 5]
+
+
+@pytest.mark.parametrize("action", [True, False, np.bool_(True)])
+def test_boolean_action_is_refused(action):
+    env = make().unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"^action must be an integer direction index"):
+        env.step(action)
+
+
+@pytest.mark.parametrize("keep_log", [0, 1, "no", None])
+def test_keep_log_must_be_a_bool(keep_log):
+    with pytest.raises(ValueError, match=r"^keep_log must be True or False"):
+        make(keep_log=keep_log)
+
+
+def _drive(env, steps: int, seed: int = 0) -> None:
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        env.step(int(rng.choice(np.flatnonzero(env.action_masks()))))
+
+
+def test_without_a_log_an_episode_keeps_constant_memory():
+    """keep_log=False keeps O(V) state: 20,000 more decisions leave the memory as it was
+    (with the log they grow it by about a hundred bytes each), and the figures agree."""
+    import tracemalloc
+
+    grown = {}
+    figures = {}
+    for keep_log in (False, True):
+        env = TopoPatrolEnv(map="lab", n_agents=3, horizon=1e6, warmup=30, keep_log=keep_log)
+        env.reset(seed=4)
+        _drive(env, 1_000, seed=1)
+        tracemalloc.start()
+        before = tracemalloc.get_traced_memory()[0]
+        _drive(env, 20_000, seed=2)
+        grown[keep_log] = tracemalloc.get_traced_memory()[0] - before
+        tracemalloc.stop()
+        figures[keep_log] = env.metrics()
+        assert (len(env.sim.log) > 20_000) is keep_log
+    assert grown[False] < 20_000  # bytes: no per-decision growth
+    assert grown[True] > 20_000 * 50
+    for name, value in figures[True].items():
+        assert figures[False][name] == pytest.approx(value, rel=1e-9, abs=1e-9), name

@@ -383,14 +383,34 @@ def test_incremental_log_and_brute_force_agree(scenario):
 
     # 1. the visit log is the one a tick-by-tick replay of the same decisions produces
     assert sim.log == brute_log(graph, starts, decisions, H)
-    # 2. no warm-up: incremental == from the log == brute force
+    # 2. no warm-up: from the log == brute force
     brute0, collected = brute_metrics(sim.log, n, H, spt)
-    close(env.incremental_metrics(), brute0, "incremental")
     close(compute_metrics(sim.log, n, H, spt), brute0, "compute_metrics")
-    # 3. with the warm-up: the episode's metrics == from the log == brute force
+    # 3. with the warm-up: the episode's metrics == from the log == incremental == brute force
     brute_w, _ = brute_metrics(sim.log, n, H, spt, warmup_ticks)
     close(info["metrics"], brute_w, "info metrics")
     close(compute_metrics(sim.log, n, H, spt, warmup_ticks), brute_w, "compute_metrics warmup")
+    close(env.incremental_metrics(), brute_w, "incremental")
+    # 3b. the same decisions without a visit log: the same metrics and rewards, no log kept
+    bare = TopoPatrolEnv(
+        map=graph,
+        n_agents=len(starts),
+        start=starts,
+        speed=speed,
+        horizon=horizon_ticks * spt,
+        warmup=warmup_ticks * spt,
+        reward=reward,
+        keep_log=False,
+    )
+    bare.reset(seed=seed)
+    bare_total, bare_truncated = 0.0, False
+    for agent, vertex, slot in decisions:
+        assert (agent, vertex) == (bare.sim.current(), bare.sim.position[agent])
+        _, r, _, bare_truncated, bare_info = bare.step(slot)
+        bare_total += r
+    assert bare_truncated and bare.sim.log == [] and bare.sim.arrival_idleness == []
+    close(bare_info["metrics"], brute_w, "metrics without a log")
+    assert bare_total == pytest.approx(total, rel=1e-12, abs=1e-15)
     # 4. the return: -AGI / scale for "idleness", collected idleness / scale for "visit"
     scale = env.idleness_scale
     if reward == "idleness":

@@ -488,3 +488,20 @@ def test_policies_raise_no_warnings():
         for name in NAMES:
             env = TopoPatrolEnv(map="office", n_agents=2, horizon=60.0)
             agents.run_episode(env, agents.make_policy(name), 0)
+
+
+def test_cbls_refuses_an_env_without_a_visit_log():
+    """CBLS learns from the visit log; without it it would silently learn nothing."""
+    env = TopoPatrolEnv(map="office", n_agents=2, keep_log=False)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"^CBLS learns from the visit log: .*keep_log=True"):
+        ConcurrentBayesianLearning().reset(env, seed=0)
+    # every other strategy plays without it
+    for name in agents.policy_names():
+        if name in ("CBLS", "ppo"):
+            continue
+        policy = agents.make_policy(name)
+        obs, info = env.reset(seed=0)
+        policy.reset(env, seed=0)
+        for _ in range(20):
+            obs, _, _, _, info = env.step(policy.act(obs, info))

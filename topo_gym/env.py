@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import operator
 import os
 from pathlib import Path
@@ -12,7 +13,7 @@ import numpy as np
 from gymnasium import spaces
 
 from extraction.graph import DIRECTIONS
-from extraction.yamlio import did_you_mean, finite_number, is_integer
+from extraction.yamlio import did_you_mean, finite_number, is_integer, unknown_key
 
 from .layout import N_SLOTS, Layout
 from .maps import resolve
@@ -21,8 +22,12 @@ from .sim import PatrolSim
 from .starts import start_vertices
 
 OBSERVATIONS = ("local", "global")
+#: the most ticks (pixel steps) an episode may last: the clock, the visit log and the
+#: metrics stay exact and bounded (10**10 ticks is 16 years at 0.05 m and 1 m/s)
+MAX_EPISODE_TICKS = 10**10
 REWARDS = ("idleness", "visit")
 ILLEGAL = ("nearest", "raise")
+RESET_OPTIONS = ("start",)
 
 
 class TopoPatrolEnv(gym.Env):
@@ -79,7 +84,11 @@ class TopoPatrolEnv(gym.Env):
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
     ``observation`` ("local"/"global"), ``reward`` ("idleness"/"visit"),
     ``illegal_action`` ("nearest"/"raise"), ``render_mode``
-    ("rgb_array"/"ansi").
+    ("rgb_array"/"ansi"), ``keep_log`` (True: record every visit in
+    ``env.sim.log``, which evaluation's curves and CBLS read; False: keep only
+    the O(V) state the metrics need, with the same figures up to float
+    rounding, for long episodes and training). An episode lasts from one to
+    ``MAX_EPISODE_TICKS`` pixel steps of ``resolution / speed`` seconds.
 
     ## Version History
     * v0: initial version.
@@ -100,6 +109,7 @@ class TopoPatrolEnv(gym.Env):
         illegal_action: str = "nearest",
         initial_poses: str | os.PathLike | None = None,
         render_mode: str | None = None,
+        keep_log: bool = True,
         **unknown: Any,
     ):
         if unknown:
@@ -123,6 +133,8 @@ class TopoPatrolEnv(gym.Env):
             raise ValueError(f"horizon must be a number > 0 (seconds), got {horizon!r}")
         if not (finite_number(warmup) and 0 <= warmup < horizon):
             raise ValueError(f"warmup must be >= 0 and below horizon ({horizon} s), got {warmup!r}")
+        if not isinstance(keep_log, (bool, np.bool_)):
+            raise ValueError(f"keep_log must be True or False, got {keep_log!r}")
         source = resolve(map)
         self.map_name = source.name
         self.layout = Layout(source.graph, source.name)
@@ -149,6 +161,7 @@ class TopoPatrolEnv(gym.Env):
         self.initial_poses = Path(initial_poses) if initial_poses is not None else None
         # clock: one tick = one pixel step
         self.seconds_per_tick = self.layout.resolution / self.speed
+        self._check_episode_length()
         self.horizon_ticks = self._to_ticks(self.horizon)
         self.warmup_ticks = self._to_ticks(self.warmup)
         self.idleness_scale = self.layout.total_weight * self.seconds_per_tick  # seconds
@@ -156,11 +169,32 @@ class TopoPatrolEnv(gym.Env):
         self._reward_norm = 1.0 / (2.0 * n * self.horizon_ticks * self.layout.total_weight)
         self._build_spaces()
         self._build_static()
-        self.sim = PatrolSim(self.layout, self.n_agents)
+        self.keep_log = bool(keep_log)
+        self.sim = PatrolSim(self.layout, self.n_agents, self.warmup_ticks, self.keep_log)
         self._renderer = None
         if not (isinstance(start, str) and start in ("spread", "random")):
             # explicit ids and poses need no randomness: check them now, not at reset
             start_vertices(self.layout, self.n_agents, start, None, self.initial_poses)
+
+    def _check_episode_length(self) -> None:
+        """One tick to MAX_EPISODE_TICKS per episode, or a ValueError naming the three factors."""
+        spt = self.seconds_per_tick
+        ticks = self.horizon / spt if spt > 0 else math.inf
+        if 1 - 1e-9 <= ticks <= MAX_EPISODE_TICKS and math.isfinite(spt) and spt > 0:
+            return
+        factors = (
+            f"horizon={self.horizon:g} s, speed={self.speed:g} m/s and the map's resolution "
+            f"{self.layout.resolution:g} m/px make {ticks:.3g} pixel steps of {spt:.3g} s"
+        )
+        if ticks < 1:
+            raise ValueError(
+                f"{factors}: an episode must last at least one step (an edge takes at least "
+                f"one); raise horizon or lower speed"
+            )
+        raise ValueError(
+            f"{factors}: at most {MAX_EPISODE_TICKS:.0e} per episode; lower horizon or raise "
+            f"speed (or check the map's resolution)"
+        )
 
     def _to_ticks(self, seconds: float):
         """Seconds as ticks: an exact int when it is one (up to float noise), else a float."""
@@ -231,22 +265,29 @@ class TopoPatrolEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         start = self.start
-        if options and "start" in options:
-            start = options["start"]
+        if options is not None:
+            if not isinstance(options, dict):
+                raise ValueError(f"reset(options=...) must be a dict or None, got {options!r}")
+            for key in options:
+                if key not in RESET_OPTIONS:
+                    raise unknown_key("reset(options=...)", str(key), RESET_OPTIONS)
+            start = options.get("start", start)
         starts = start_vertices(
             self.layout, self.n_agents, start, self.np_random, self.initial_poses
         )
         self.sim.reset(starts)
-        self._last_reward_visits = 0
         return self._observation(), self._info()
 
     def step(self, action):
         sim = self.sim
-        if not getattr(sim, "_deciding", None):
-            raise RuntimeError("TopoPatrol-v0: the episode is over (or not started); call reset()")
+        self._require_started()
+        if not sim.needs_decision():
+            raise RuntimeError("TopoPatrol-v0: the episode is over; call reset()")
         agent = sim.current()
         v = sim.position[agent]
         try:
+            if isinstance(action, (bool, np.bool_)):
+                raise TypeError
             a = operator.index(action)
         except TypeError:
             raise ValueError(
@@ -264,21 +305,18 @@ class TopoPatrolEnv(gym.Env):
             a = int(self.layout.nearest_legal[v][a])
         sim.depart(agent, a)
         gained = 0
-        visit_reward = 0
         truncated = False
-        n_log = len(sim.log)
+        collected = sim.arrival_idleness_total
         while not sim.needs_decision():
             if sim.next_event_tick() >= self.horizon_ticks:
                 gained += sim.advance(self.horizon_ticks)
                 truncated = True
                 break
             gained += sim.advance()
-        if self.reward_mode == "visit":
-            visit_reward = sum(sim.arrival_idleness[n_log:])
         if self.reward_mode == "idleness":
             reward = -gained * self._reward_norm
         else:
-            reward = visit_reward * self._tick_to_obs
+            reward = (sim.arrival_idleness_total - collected) * self._tick_to_obs
         focus = self._focus_agent()
         info = self._info(focus)
         if truncated:
@@ -291,7 +329,7 @@ class TopoPatrolEnv(gym.Env):
         return self.layout.mask[self.sim.position[self._focus_agent()]].copy()
 
     def _require_started(self) -> None:
-        if not hasattr(self.sim, "position"):
+        if not self.sim.started:
             raise RuntimeError("TopoPatrol-v0: the episode is not started; call reset()")
 
     def _focus_agent(self) -> int:
@@ -311,6 +349,8 @@ class TopoPatrolEnv(gym.Env):
                 f"TopoPatrol-v0: no metrics yet at t = {now:g} s: they cover [warmup, now] "
                 f"and the warm-up runs to {self.warmup:g} s"
             )
+        if not self.keep_log:
+            return self.incremental_metrics()
         return compute_metrics(
             self.sim.log,
             self.layout.n_vertices,
@@ -320,7 +360,9 @@ class TopoPatrolEnv(gym.Env):
         )
 
     def incremental_metrics(self) -> dict[str, float]:
-        """The simulator's incremental figures (no warm-up), to check against the log."""
+        """The same figures from the simulator's O(V) bookkeeping (what ``metrics()``
+        returns with ``keep_log=False``); with a log, a check of it."""
+        self._require_started()
         return metrics_from_sim(self.sim, self.sim.tick, self.seconds_per_tick)
 
     # ---- observation and info ------------------------------------------------------
@@ -364,6 +406,7 @@ class TopoPatrolEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
             return None
+        self._require_started()
         from .render import render_ansi, render_rgb
 
         if self.render_mode == "ansi":

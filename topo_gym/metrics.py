@@ -106,10 +106,10 @@ def compute_metrics(
 
 
 def metrics_from_sim(sim, horizon_ticks: float, seconds_per_tick: float) -> dict[str, float]:
-    """The same figures (no warm-up) from the simulator's incremental bookkeeping."""
+    """The same figures over [``sim.warmup_ticks``, ``horizon_ticks``] from the simulator's
+    incremental O(V) bookkeeping (no visit log needed); ``horizon_ticks`` is the clock now."""
     n = sim.n
-    counts = np.asarray(sim.visit_count, dtype=np.int64) - 1
-    counts = np.maximum(counts, 0)
+    counts = np.asarray(sim.scored_count, dtype=np.int64)
     sums = np.asarray(sim.interval_sum, dtype=np.float64)
     per_vertex = np.divide(sums, counts, out=np.zeros(n), where=counts > 0)
     total_visits = int(counts.sum())
@@ -120,9 +120,10 @@ def metrics_from_sim(sim, horizon_ticks: float, seconds_per_tick: float) -> dict
     var_iv = (
         (total_visits * int_sumsq - int_sum * int_sum) / total_visits**2 if total_visits else 0.0
     )
+    window = horizon_ticks - sim.warmup_ticks
     out = {
-        "agi": sim.integral2 / (2.0 * n * horizon_ticks) if horizon_ticks else 0.0,
-        "wi": float(sim.worst_idleness),
+        "agi": sim.integral2_scored / (2.0 * n * window) if window > 0 else 0.0,
+        "wi": float(sim.worst_scored),
         "avg_idleness": float(per_vertex.mean()),
         "worst_avg_idleness": float(per_vertex.max()),
         "stddev_idleness": float(per_vertex.std()),

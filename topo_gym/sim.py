@@ -10,7 +10,10 @@ vertices:
 - the vertices are kept in a linked list ordered by last visit (a visit moves
   a vertex to the tail), so the oldest one, hence the worst idleness, is the
   head;
-- per-vertex interval counts and sums give patrolling_sim's monitor figures.
+- per-vertex interval counts and sums give patrolling_sim's monitor figures;
+- the integral, the worst idleness and the monitor's intervals are also kept
+  from ``warmup_ticks`` on, so every metric over [warmup, now] comes from O(V)
+  state: the visit log (``keep_log``) is optional.
 """
 
 from __future__ import annotations
@@ -28,12 +31,24 @@ class PatrolSim:
     Usage: ``reset(starts)``; then repeatedly ``agent = current()``, read the
     state, ``depart(agent, slot)``; ``advance()`` moves the clock to the next
     arrival(s) and returns the integral of the summed idleness over the step.
+
+    ``warmup_ticks``: ``integral2_scored``, ``worst_scored``, ``scored_count``
+    and the ``interval_*`` counters cover [warmup, now] (``integral2`` and
+    ``worst_idleness`` the whole episode).
+    ``keep_log``: record every visit in ``log`` and ``arrival_idleness``
+    (O(visits) memory); without it both stay empty and
+    ``arrival_idleness_total`` still sums what the visits collected.
     """
 
-    def __init__(self, layout: Layout, n_agents: int):
+    def __init__(
+        self, layout: Layout, n_agents: int, warmup_ticks: float = 0, keep_log: bool = True
+    ):
         self.layout = layout
         self.n_agents = n_agents
         self.n = layout.n_vertices
+        self.warmup_ticks = warmup_ticks
+        self.keep_log = keep_log
+        self.started = False
 
     # ---- episode ----------------------------------------------------------
     def reset(self, starts: list[int]) -> None:
@@ -48,16 +63,19 @@ class PatrolSim:
         self._head, self._tail = (0, n - 1) if n else (-1, -1)
         self.worst_idleness = 0  # WI so far, ticks
         self.integral2 = 0  # 2 x integral of summed idleness, ticks^2 (exact)
-        # monitor: intervals between successive visits (first visit not scored)
-        self.visit_count = [0] * n
+        self.worst_scored = 0  # WI over [warmup, now]
+        self.integral2_scored = 0  # integral2 over [warmup, now]
+        self.visit_count = [0] * n  # every visit, the start's included
+        # monitor: intervals between successive visits ending at t >= warmup (a vertex's
+        # first visit is not scored)
+        self.scored_count = [0] * n
         self.interval_sum = [0] * n
         self.interval_sumsq = [0] * n
         self.interval_min: int | None = None
         self.interval_max = 0
-        self.log: list[tuple[int, int, int]] = []
-        self.arrival_idleness: list[
-            int
-        ] = []  # idleness of each logged vertex just before its visit
+        self.log: list[tuple[int, int, int]] = []  # (tick, vertex, agent), with keep_log
+        self.arrival_idleness: list[int] = []  # each logged vertex's idleness before its visit
+        self.arrival_idleness_total = 0  # the sum of every visit's, logged or not
         # agents: position (vertex), destination, arrival tick
         self.position = list(starts)
         self.destination = list(starts)
@@ -69,6 +87,7 @@ class PatrolSim:
         self._events: list[tuple[int, int]] = [(0, a) for a in range(self.n_agents)]
         heapq.heapify(self._events)
         self._deciding: list[int] = []
+        self.started = True
         self._arrive_due()
 
     def current(self) -> int:
@@ -123,6 +142,14 @@ class PatrolSim:
         worst = t_new - self.last_visit[self._head]
         if worst > self.worst_idleness:
             self.worst_idleness = worst
+        w = self.warmup_ticks
+        if t_new > w:
+            if t0 >= w:
+                self.integral2_scored += gained
+            else:  # the step crosses the warm-up's end: score its part after it
+                self.integral2_scored += n * (t_new * t_new - w * w) - 2 * s * (t_new - w)
+            if worst > self.worst_scored:
+                self.worst_scored = worst
         return gained
 
     def _arrive_due(self) -> None:
@@ -143,8 +170,9 @@ class PatrolSim:
     def _visit(self, v: int, agent: int) -> None:
         t = self.tick
         lv = self.last_visit[v]
-        if self.visit_count[v] > 0:
+        if self.visit_count[v] > 0 and t >= self.warmup_ticks:
             interval = t - lv
+            self.scored_count[v] += 1
             self.interval_sum[v] += interval
             self.interval_sumsq[v] += interval * interval
             if self.interval_min is None or interval < self.interval_min:
@@ -155,8 +183,10 @@ class PatrolSim:
         self.sum_last_visit += t - lv
         self.last_visit[v] = t
         self.own_last_visit[agent][v] = t
-        self.log.append((t, v, agent))
-        self.arrival_idleness.append(t - lv)
+        self.arrival_idleness_total += t - lv
+        if self.keep_log:
+            self.log.append((t, v, agent))
+            self.arrival_idleness.append(t - lv)
         # move v to the tail of the by-last-visit list
         if self._tail != v:
             p, q = self._prev[v], self._next[v]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from extraction.yamlio import did_you_mean
+from extraction.yamlio import did_you_mean, is_integer
 
 from .layout import Layout
 from .paths import dijkstra
@@ -33,11 +33,14 @@ def start_vertices(
             f"start={start!r}: expected 'spread', 'random', a list of vertex ids or 'poses:<key>'"
         )
     try:
-        ids = [int(v) for v in start]
-    except (TypeError, ValueError):
+        items = list(start)
+    except TypeError:
+        items = None
+    if items is None or not all(map(is_integer, items)):
         raise ValueError(
-            f"start must be 'spread', 'random' or a list of vertex ids, got {start!r}"
-        ) from None
+            f"start must be 'spread', 'random' or a list of integer vertex ids, got {start!r}"
+        )
+    ids = [int(v) for v in items]
     if len(ids) != n_agents:
         raise ValueError(f"start lists {len(ids)} vertices for n_agents={n_agents}")
     bad = [v for v in ids if not 0 <= v < n]
