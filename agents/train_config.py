@@ -4,7 +4,10 @@ Blocks: ``defaults`` (seed, total_timesteps, n_envs, vec_env, checkpoint_every,
 device, progress_bar), ``env`` (keyword arguments of TopoPatrol-v0, checked by
 making the env) and ``ppo`` (keyword arguments of sb3-contrib's MaskablePPO).
 YAML is never evaluated: ``policy_kwargs.activation_fn`` is a name from
-:data:`ACTIVATIONS`. Errors are ValueErrors naming the file, the block and the key.
+:data:`ACTIVATIONS`. The ``ppo`` values MaskablePPO would refuse only once training
+runs, or would train into NaN with, are checked here (:data:`_PPO_RULES`, and the
+minibatches of a rollout against ``defaults.n_envs``). Errors are ValueErrors naming
+the file, the block and the key.
 """
 
 from __future__ import annotations
@@ -40,27 +43,33 @@ TOP_KEYS = ("defaults", "env", "ppo", "description")
 SET_BY_TRAIN = ("env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
 #: policy_kwargs.activation_fn names -> torch.nn class names
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU", "leaky_relu": "LeakyReLU"}
-#: ppo keys whose values are checked: (what they must be, the test)
+#: ppo keys whose values are checked: (what they must be, the test). These are what
+#: MaskablePPO would refuse only once training runs, or would train into NaN with.
 _PPO_RULES = {
     **dict.fromkeys(
-        ("n_steps", "batch_size", "n_epochs"),
+        ("n_steps", "batch_size", "n_epochs", "stats_window_size"),
         ("a positive integer", lambda v: is_integer(v) and v > 0),
     ),
     **dict.fromkeys(
-        ("learning_rate", "clip_range"), ("a number > 0", lambda v: finite_number(v) and v > 0)
+        ("learning_rate", "clip_range", "max_grad_norm"),
+        ("a number > 0", lambda v: finite_number(v) and v > 0),
     ),
     **dict.fromkeys(
-        ("ent_coef", "vf_coef", "max_grad_norm"),
+        ("ent_coef", "vf_coef"),
         ("a number >= 0", lambda v: finite_number(v) and v >= 0),
     ),
-    **dict.fromkeys(
-        ("gamma", "gae_lambda"), ("a number in (0, 1]", lambda v: finite_number(v) and 0 < v <= 1)
-    ),
+    "gamma": ("a number in (0, 1]", lambda v: finite_number(v) and 0 < v <= 1),
+    "gae_lambda": ("a number in [0, 1]", lambda v: finite_number(v) and 0 <= v <= 1),
     **dict.fromkeys(
         ("clip_range_vf", "target_kl"),
         ("a number > 0 or null", lambda v: v is None or (finite_number(v) and v > 0)),
     ),
     "normalize_advantage": ("true or false", lambda v: isinstance(v, bool)),
+    "rollout_buffer_class": (
+        "null (topo-train picks the masked rollout buffer)",
+        lambda v: v is None,
+    ),
+    "rollout_buffer_kwargs": ("a mapping or null", lambda v: v is None or isinstance(v, dict)),
 }
 
 
@@ -143,6 +152,34 @@ def _check_ppo(ppo: dict, where: str) -> None:
         )
 
 
+def _check_rollout(ppo: dict, n_envs: int, where: str) -> None:
+    """The minibatches of a rollout (``n_steps * n_envs`` steps, cut into ``batch_size``
+    pieces, the last one the remainder): none larger than the rollout, and with
+    normalize_advantage none of one step (SB3 divides by the advantages' std, NaN for
+    one value, and the policy's logits turn NaN at the next rollout)."""
+    n_steps, batch = ppo["n_steps"], ppo["batch_size"]
+    rollout = n_steps * n_envs
+    sizes = f"n_steps * defaults.n_envs (the rollout, {n_steps} * {n_envs} = {rollout})"
+    normalize = ppo.get("normalize_advantage", True)
+    if normalize and rollout < 2:
+        raise ValueError(
+            f"{where}: {sizes} must be >= 2 with normalize_advantage (advantages normalised "
+            "over one step are NaN); raise n_steps or n_envs, or set normalize_advantage: false"
+        )
+    if batch > rollout:
+        raise ValueError(
+            f"{where}: batch_size must be at most {sizes}, got {batch}; lower batch_size or "
+            "raise n_steps"
+        )
+    if normalize and rollout % batch == 1:
+        raise ValueError(
+            f"{where}: batch_size {batch} leaves a last minibatch of one step of each rollout "
+            f"of n_steps * defaults.n_envs = {n_steps} * {n_envs} = {rollout} (advantages "
+            f"normalised over one step are NaN); pick a batch_size that divides {rollout} "
+            "or leaves at least 2"
+        )
+
+
 def load_config(path: str | Path) -> dict:
     """The resolved config: defaults, then the file's blocks; unknown keys refused."""
     path = Path(path)
@@ -159,6 +196,7 @@ def load_config(path: str | Path) -> dict:
     ppo = dict(PPO_DEFAULTS)
     ppo.update(_block(doc, "ppo", path))
     _check_ppo(ppo, f"{path}: ppo")
+    _check_rollout(ppo, defaults["n_envs"], f"{path}: ppo")
     description = doc.get("description", "")
     if not isinstance(description, str):
         raise ValueError(f"{path}: description must be text, got {description!r}")
