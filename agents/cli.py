@@ -35,6 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+GRID_WHAT = {"maps": "map", "agents": "team size", "policies": "policy"}
 SUITE_KEYS = ("maps", "agents", "policies", "seeds", "horizon", "warmup", "speed")
 DEFAULT_KEYS = ("seeds", "horizon", "warmup", "speed")
 
@@ -79,14 +80,28 @@ def load_suite(path: Path) -> dict:
         _check_suite_value(
             key, value, f"{path}: defaults" if key in defaults and key not in doc else str(path)
         )
-    maps = []
-    for m in out.get("maps", []):
+
+    def beside(m: str) -> str:
         # a file beside the YAML (or a relative path from it) wins; else a bundled name
         candidate = (path.parent / m).resolve()
-        maps.append(str(candidate) if candidate.is_file() else m)
-    if maps:
-        out["maps"] = maps
+        return str(candidate) if candidate.is_file() else m
+
+    _check_unique(out, lambda key: f"{path}: {key}", beside)
+    if out.get("maps"):
+        out["maps"] = [beside(m) for m in out["maps"]]
     return out
+
+
+def _check_unique(grid: dict, where, locate=str) -> None:
+    """Refuse a map, team size or policy given twice (it would be run twice and counted
+    as two samples); ``where(key)`` names the option or the file and key, ``locate``
+    finds a map's file."""
+    from .evaluate import check_unique, map_identity
+
+    for key, what in GRID_WHAT.items():
+        if grid.get(key):
+            same = (lambda m: map_identity(locate(m))) if key == "maps" else None
+            check_unique(where(key), grid[key], what, same)
 
 
 def run(argv: list[str] | None = None) -> str:
@@ -94,6 +109,7 @@ def run(argv: list[str] | None = None) -> str:
 
     args = build_parser().parse_args(argv)
     suite = load_suite(args.config) if args.config else {}
+    _check_unique(vars(args), lambda key: f"--{key}")
     for key in SUITE_KEYS:
         value = getattr(args, key)
         if value is not None:

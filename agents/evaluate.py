@@ -13,6 +13,7 @@ and at the end ``results.json`` (rows, curves, provenance), ``results.md``
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import multiprocessing
@@ -26,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from extraction.atomic import atomic_write_bytes
 from extraction.yamlio import is_integer
 from topo_gym.metrics import METRIC_NAMES
 
@@ -64,6 +66,40 @@ class Job:
             self.horizon,
             self.warmup,
         )
+
+
+def map_identity(m: str) -> str:
+    """What tells two spellings of one map apart: a file's resolved path, and for a
+    bundled map (its name or its .yaml, .graph or .json) its folder."""
+    from extraction.bundled import MAPS_DIR, bundled_names
+
+    path = Path(m)
+    if not path.exists():
+        return str(MAPS_DIR / m) if m in bundled_names() else m
+    p = path.resolve()
+    folder = p.parent
+    if (
+        folder.parent == MAPS_DIR
+        and p.stem == folder.name
+        and p.suffix.lower() in (".yaml", ".graph", ".json")
+    ):
+        return str(folder)
+    return str(p)
+
+
+def check_unique(where: str, values, what: str, identity=None) -> None:
+    """ValueError if ``values`` gives one twice (as ``identity`` tells): a repeated
+    map, team size, policy or seed would be run twice and counted as two samples."""
+    seen = {}
+    for v in values:
+        key = identity(v) if identity is not None else v
+        if key in seen:
+            if seen[key] == v:
+                raise ValueError(f"{where} gives {v!r} twice; give each {what} once")
+            raise ValueError(
+                f"{where} gives {seen[key]!r} and {v!r}, the same {what}; give it once"
+            )
+        seen[key] = v
 
 
 def _policy(spec: str):
@@ -179,28 +215,111 @@ def _validate(
                         policy.check_env(env, f"map {m} with {k} agents")
 
 
-def _read_done(csv_path: Path) -> list[dict]:
-    if not csv_path.is_file():
-        return []
-    with csv_path.open(newline="") as f:
-        rows = list(csv.DictReader(f))
-    out = []
-    for r in rows:
-        try:
-            r["n_agents"] = int(r["n_agents"])
-            r["seed"] = int(r["seed"])
-            for k in ("speed", "horizon", "warmup"):
-                r[k] = float(r[k])
-        except (KeyError, ValueError):
-            continue  # a half-written last line of an interrupted run
+@dataclass
+class _Finished:
+    """What a results.csv holds: its whole rows, and ``text[:keep]``, the file without a
+    partial last row (``keep == len(text)`` when it has none)."""
+
+    rows: list[dict]
+    text: str
+    keep: int
+
+
+def _parse_row(fields: list[str]) -> dict | None:
+    """A results.csv row as typed values, or None if it is not one (a field missing or
+    extra, text where a number goes)."""
+    if len(fields) != len(CSV_COLUMNS):
+        return None
+    r = dict(zip(CSV_COLUMNS, fields, strict=True))
+    if not r["map"] or not r["policy"]:
+        return None
+    try:
+        r["n_agents"] = int(r["n_agents"])
+        r["seed"] = int(r["seed"])
         for k in CSV_COLUMNS:
-            if k not in KEY_COLUMNS and k in r and k != "policy":
-                try:
-                    r[k] = float(r[k])
-                except ValueError:
-                    pass
-        out.append(r)
-    return out
+            if k not in ("map", "policy", "n_agents", "seed"):
+                r[k] = float(r[k])
+    except ValueError:
+        return None
+    return r
+
+
+def _read_done(csv_path: Path) -> _Finished:
+    """The finished rows of ``csv_path``. A partial last row (the file cut inside it, or
+    ending without its newline) is left out, to be run again; a damaged header, a
+    damaged row before the last or a run given twice is a ValueError naming the line."""
+    if not csv_path.is_file():
+        return _Finished([], "", 0)
+    # surrogateescape: a multi-byte character cut by a partial last row is not an error,
+    # and the bytes of the rows kept are written back as they were
+    with csv_path.open(encoding="utf-8", errors="surrogateescape", newline="") as f:
+        text = f.read()
+    consumed = 0
+
+    def lines():
+        nonlocal consumed
+        for line in io.StringIO(text, newline=""):
+            consumed += len(line)
+            yield line
+
+    records = []  # (fields or None for a line csv cannot read, first line, end offset)
+    reader = csv.reader(lines())
+    first = 1
+    while True:
+        try:
+            fields = next(reader)
+        except StopIteration:
+            break
+        except csv.Error:
+            fields = None
+        if fields != []:  # blank lines are skipped
+            records.append((fields, first, consumed))
+        first = reader.line_num + 1
+    if not records:
+        return _Finished([], text, 0)
+    header, _, header_end = records[0]
+    if header != list(CSV_COLUMNS):
+        raise ValueError(
+            f"{csv_path}: line 1 is not the header of a topo-eval results.csv "
+            f"({','.join(CSV_COLUMNS)}); it is damaged or from another version of "
+            "topo-eval: use another folder"
+        )
+    terminated = text.endswith("\n")
+    rows, keep, seen = [], header_end, {}
+    for i, (fields, line, end) in enumerate(records[1:], start=2):
+        last = i == len(records)
+        r = _parse_row(fields) if fields is not None else None
+        if last and (r is None or not terminated):
+            break  # a half-written last line of an interrupted run: run it again
+        if r is None:
+            raise ValueError(
+                f"{csv_path}: line {line} is not a whole row of the {len(CSV_COLUMNS)} "
+                f"columns of its header; fix or delete that line, or use another folder"
+            )
+        key = _key_of_row(r)
+        if key in seen:
+            raise ValueError(
+                f"{csv_path}: line {line} repeats the run of line {seen[key]} ({r['map']}, "
+                f"{r['n_agents']} agents, {r['policy']}, seed {r['seed']}); delete one of them"
+            )
+        seen[key] = line
+        rows.append(r)
+        keep = end
+    if len(records) == 1 and not terminated:
+        keep = 0  # a header without its newline: written again
+    return _Finished(rows, text, keep)
+
+
+def _repair(finished: _Finished, csv_path: Path, curves_path: Path) -> None:
+    """Rewrite (atomically) a results.csv without its partial last row, and a
+    curves.jsonl without a partial last line, so that new lines are not glued on."""
+    if finished.keep < len(finished.text):
+        data = finished.text[: finished.keep].encode("utf-8", errors="surrogateescape")
+        atomic_write_bytes(csv_path, data)
+    if curves_path.is_file():
+        data = curves_path.read_bytes()
+        if data and not data.endswith(b"\n"):
+            atomic_write_bytes(curves_path, data[: data.rfind(b"\n") + 1])
 
 
 def _kept_rows(rows: list[dict], jobs: list[Job], csv_path: Path) -> list[dict]:
@@ -265,6 +384,10 @@ def evaluate(
     seed_list = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
     if not maps or not teams or not policies or not seed_list:
         raise ValueError("evaluate needs at least one map, team size, policy and seed")
+    check_unique("maps", maps, "map", map_identity)
+    check_unique("agents", teams, "team size")
+    check_unique("policies", policies, "policy")
+    check_unique("seeds", seed_list, "seed")
     if workers is not None and not (is_integer(workers) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     _validate(maps, teams, policies, speed, horizon, warmup)
@@ -282,7 +405,9 @@ def evaluate(
         out.mkdir(parents=True, exist_ok=True)
         csv_path = out / "results.csv"
         if resume:
-            rows = _kept_rows(_read_done(csv_path), jobs, csv_path)
+            finished = _read_done(csv_path)
+            rows = _kept_rows(finished.rows, jobs, csv_path)
+            _repair(finished, csv_path, out / "curves.jsonl")
         elif csv_path.exists():
             raise ValueError(f"{csv_path} exists; pass resume=True (--resume) or another folder")
     done = {_key_of_row(r) for r in rows}
@@ -294,7 +419,7 @@ def evaluate(
         if resume:
             curves = _read_curves(curves_path, done)
         new = not csv_path.exists() or csv_path.stat().st_size == 0
-        writer_file = csv_path.open("a", newline="")
+        writer_file = csv_path.open("a", encoding="utf-8", newline="")
         curves_file = curves_path.open("a" if resume else "w")
         writer = csv.DictWriter(writer_file, fieldnames=CSV_COLUMNS, extrasaction="ignore")
         if new:
@@ -307,12 +432,13 @@ def evaluate(
             curves[key] = row.pop("curve")
             rows.append(row)
             if writer_file is not None:
-                writer.writerow(row)
-                writer_file.flush()
+                # the curve first: a row in results.csv is a finished run with its curve
                 curves_file.write(
                     json.dumps({"key": list(key), "igi": curves[key]}, default=float) + "\n"
                 )
                 curves_file.flush()
+                writer.writerow(row)
+                writer_file.flush()
             bar.update(1)
     finally:
         bar.close()
