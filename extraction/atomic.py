@@ -4,11 +4,18 @@ The data goes to a temporary file in the target's directory (so the final
 ``os.replace`` is a rename within one file system), is flushed and fsync'ed,
 then replaces the target. On any exception, KeyboardInterrupt included, the
 temporary file is removed and the target is left as it was.
+
+A writer killed outright (``kill -9``, a power cut) cannot clean up: its temporary
+file ``.{name}.{pid}.XXXXXXXX.tmp`` stays. The next write of the same target removes
+the temporaries of ``name`` whose writer (the PID in the name) is no longer running
+and leaves those of live processes alone.
 """
 
 from __future__ import annotations
 
+import errno
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -36,13 +43,19 @@ def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None
     folder that refuses writes) leaves every target as it was. The renames come
     last, one by one; one failing then (a target swapped for a folder meanwhile)
     leaves the earlier targets replaced. Errors name the target, not the temporary
-    file."""
+    file; a target no write can go to (a symbolic link loop) is a ValueError, raised
+    before anything is written."""
     staged: list[tuple[str, Path]] = []
     path = None  # the target being written, named in an error
+    for target, _ in files:
+        _check_target(Path(target))
     try:
         for target, data in files:
             path = Path(target)
-            fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            _remove_stale_temporaries(path)
+            fd, tmp_name = tempfile.mkstemp(
+                prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent
+            )
             staged.append((tmp_name, path))
             with os.fdopen(fd, "wb") as f:
                 f.write(bytes(data))
@@ -59,6 +72,55 @@ def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None
         raise
     for directory in {path.parent for _, path in staged}:
         _fsync_directory(directory)
+
+
+def _check_target(path: Path) -> None:
+    """A ValueError for a target that no write could go to: a symbolic link loop."""
+    try:
+        os.stat(path)
+    except ValueError:  # os.stat's "embedded null byte"
+        raise ValueError(f"{str(path)!r}: contains a NUL byte; give a file path") from None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise ValueError(
+                f"{path}: is a symbolic link loop (it leads back to itself); "
+                "remove it or give another output file"
+            ) from None
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove the temporary files of ``path`` left by writers that are no longer running
+    (killed before they could clean up); a live writer's are left alone. POSIX only: the
+    liveness test is ``os.kill(pid, 0)``, which elsewhere would end the process."""
+    if os.name != "posix":
+        return
+    # mkstemp's random part is 8 characters of [a-z0-9_]: no dot, so the PID is unambiguous
+    pattern = re.compile(re.escape(f".{path.name}.") + r"([0-9]{1,10})\.[a-z0-9_]{8}\.tmp")
+    try:
+        names = os.listdir(path.parent)
+    except OSError:
+        return  # the write reports the folder's problem
+    for name in names:
+        match = pattern.fullmatch(name)
+        if match is None or _is_running(int(match[1])):
+            continue
+        try:
+            os.unlink(path.parent / name)
+        except OSError:
+            pass  # removed meanwhile by another writer, or not ours to remove
+
+
+def _is_running(pid: int) -> bool:
+    """True unless no process has PID ``pid`` (one of another user's counts as running)."""
+    if pid <= 0:
+        return True  # not a writer's PID: leave the file alone
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):  # PermissionError: it runs as another user
+        return True
+    return True
 
 
 def _discard(staged: list[tuple[str, Path]]) -> None:

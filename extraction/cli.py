@@ -11,18 +11,21 @@ from pathlib import Path
 
 import yaml
 
+from .paths import is_link_loop
+
 
 def _parse_set(items: list[str]) -> dict:
     out: dict = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise ValueError(f"--set {item!r}: expected key=value")
+            raise ValueError(f"--set {item[:60]!r}: expected key=value")
+        shown = item if len(item) <= 60 else item[:57] + "..."
         try:
             parsed = yaml.safe_load(value)
-        except yaml.YAMLError:
+        except (yaml.YAMLError, ValueError, RecursionError):  # ValueError: 4300+ digits
             raise ValueError(
-                f"--set {item!r}: value is not a number, list, bool or string"
+                f"--set {shown!r}: value is not a number, list, bool or string"
             ) from None
         if isinstance(parsed, str):
             try:  # YAML 1.1 reads "1e1" as a string; a number is meant
@@ -118,9 +121,12 @@ def _input_files(source: Path, image: str | None) -> list[Path]:
 
 
 def _same_file(a: Path, b: Path) -> bool:
+    # realpath, not Path.resolve: that raises RuntimeError on a symbolic link loop
+    if os.path.realpath(a) == os.path.realpath(b):
+        return True
     try:
-        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
-    except OSError:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):
         return False
 
 
@@ -132,6 +138,11 @@ def _check_destinations(outputs: list[Path], inputs: list[Path]) -> None:
             raise ValueError(f"{out}: output folder {out.parent} does not exist")
         if out.is_dir():
             raise ValueError(f"{out}: is a folder; give a file name")
+        if is_link_loop(out):
+            raise ValueError(
+                f"{out}: is a symbolic link loop (it leads back to itself); "
+                "remove it or give another output file"
+            )
         if not os.access(out.parent, os.W_OK):
             raise ValueError(f"{out}: cannot write into {out.parent} (permission denied)")
         for other in inputs:
@@ -151,6 +162,9 @@ def main(argv: list[str] | None = None) -> int:
             summary, error = None, str(exc)
         except MemoryError:
             summary, error = None, "out of memory; crop or downsample the map"
+        except KeyboardInterrupt:  # outputs are written atomically: none is half written
+            print("topo-extract: interrupted", file=sys.stderr)
+            return 130
     for warning in caught:  # one line each, not Python's two with the source line
         if issubclass(warning.category, UserWarning):
             print(f"topo-extract: warning: {warning.message}", file=sys.stderr)

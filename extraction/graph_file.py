@@ -5,7 +5,6 @@ from __future__ import annotations
 import numbers
 import os
 import warnings
-from pathlib import Path
 from typing import Any
 
 from .atomic import atomic_write_text
@@ -17,16 +16,21 @@ from .graph_io_common import (
     GraphFormatError,
     _file_y_to_row,
     _format_number,
+    _graph_arg,
     _parse_int,
     _parse_number,
     _read_text,
     _row_to_file_y,
 )
-
+from .paths import path_arg
 
 # ---------------------------------------------------------------------------
 # patrolling_sim .graph
 # ---------------------------------------------------------------------------
+# No number or direction of a graph file is longer (a float's repr is at most 24 characters).
+_MAX_TOKEN_CHARS = 1000
+
+
 class _Stop(Exception):
     """Internal: a streaming parse error at a vertex (before block diagnosis)."""
 
@@ -76,6 +80,13 @@ class _GraphFileParser:
                 "file is empty (expected the header "
                 "'N WIDTH_PX HEIGHT_PX RESOLUTION OFFSET_X OFFSET_Y')"
             )
+        for token, line in self.tokens:
+            if len(token) > _MAX_TOKEN_CHARS:  # int() refuses over 4300 digits, slowly
+                raise self.error(
+                    f"token {token[:20]!r}... ({len(token)} characters) is too long for a "
+                    "number or a direction",
+                    line,
+                )
         header = self.parse_header()
         n, width, height, resolution, off_x, off_y = header
         map_info = MapInfo(width, height, resolution, origin=(off_x, off_y))
@@ -271,7 +282,7 @@ class _GraphFileParser:
 
 def read_graph_file(path: str | os.PathLike[str]) -> TopoGraph:
     """Read a patrolling_sim ``.graph`` file, exactly as written (see the module docstring)."""
-    path = Path(path)
+    path = path_arg(path, "path", "read_graph_file()")
     return _GraphFileParser(str(path), _read_text(path)).parse()
 
 
@@ -328,5 +339,6 @@ def write_graph_file(graph: TopoGraph, path: str | os.PathLike[str]) -> None:
     ids not ``0..N-1``, unknown directions, non-integer or non-positive weights, or
     neighbour tables that do not list each other back. Edge paths are not stored.
     """
-    path = Path(path)
+    _graph_arg(graph, "write_graph_file()")
+    path = path_arg(path, "path", "write_graph_file()")
     atomic_write_text(path, _graph_file_text(graph, str(path)))

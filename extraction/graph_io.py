@@ -89,8 +89,15 @@ from pathlib import Path
 from .atomic import atomic_write_text
 from .graph import TopoGraph
 from .graph_file import _graph_file_text, read_graph_file, write_graph_file
-from .graph_io_common import JSON_FORMAT, JSON_VERSION, SUPPORTED_SUFFIXES, GraphFormatError
+from .graph_io_common import (
+    JSON_FORMAT,
+    JSON_VERSION,
+    SUPPORTED_SUFFIXES,
+    GraphFormatError,
+    _graph_arg,
+)
 from .graph_json import _graph_json_text, read_json, write_json
+from .paths import path_arg
 
 __all__ = [
     "JSON_FORMAT",
@@ -122,7 +129,7 @@ def _suffix(path: Path) -> str:
 
 def load_graph(path: str | os.PathLike[str]) -> TopoGraph:
     """Read a ``.graph`` (patrolling_sim) or ``.json`` (TopoPatrol) graph file."""
-    path = Path(path)
+    path = path_arg(path, "path", "load_graph()")
     if _suffix(path) == ".graph":
         return read_graph_file(path)
     return read_json(path)
@@ -130,7 +137,12 @@ def load_graph(path: str | os.PathLike[str]) -> TopoGraph:
 
 def graph_text(graph: TopoGraph, path: str | os.PathLike[str]) -> str:
     """The text :func:`save_graph` writes to ``path`` (format by suffix)."""
-    path = Path(path)
+    return _text(graph, path, "graph_text()")
+
+
+def _text(graph: TopoGraph, path: str | os.PathLike[str], where: str) -> str:
+    _graph_arg(graph, where)
+    path = path_arg(path, "path", where)
     if _suffix(path) == ".graph":
         return _graph_file_text(graph, str(path))
     return _graph_json_text(graph, str(path))
@@ -138,4 +150,4 @@ def graph_text(graph: TopoGraph, path: str | os.PathLike[str]) -> str:
 
 def save_graph(graph: TopoGraph, path: str | os.PathLike[str]) -> None:
     """Write ``graph`` as ``.graph`` (patrolling_sim) or ``.json`` (TopoPatrol), atomically."""
-    atomic_write_text(path, graph_text(graph, path))
+    atomic_write_text(path, _text(graph, path, "save_graph()"))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import math
 import numbers
 import re
@@ -10,7 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from .graph import DIRECTIONS
+from .graph import DIRECTIONS, TopoGraph
+from .paths import path_problem
 
 JSON_FORMAT = "topopatrol-graph"
 JSON_VERSION = 1
@@ -28,6 +30,15 @@ class GraphFormatError(ValueError):
     """A graph file (``.graph`` or JSON) that cannot be read; the message names file and field."""
 
 
+def _graph_arg(graph: Any, where: str) -> TopoGraph:
+    """``graph`` if it is a TopoGraph, else a ValueError naming ``where`` (the function)."""
+    if not isinstance(graph, TopoGraph):
+        got = "None" if graph is None else type(graph).__name__
+        # ValueError, not TypeError: bad input to the public API (DESIGN)
+        raise ValueError(f"{where}: graph must be a TopoGraph, got {got}")  # noqa: TRY004
+    return graph
+
+
 # ---------------------------------------------------------------------------
 # helpers shared by the readers
 # ---------------------------------------------------------------------------
@@ -39,6 +50,8 @@ def _read_text(path: Path) -> str:
     except IsADirectoryError as exc:
         raise GraphFormatError(f"{path}: is a directory, not a graph file") from exc
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise GraphFormatError(path_problem(path, exc, "graph file")) from exc
         raise GraphFormatError(f"{path}: cannot read file ({exc.strerror or exc})") from exc
     try:
         return data.decode("utf-8-sig")

@@ -6,7 +6,6 @@ import json
 import math
 import numbers
 import os
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,9 +18,11 @@ from .graph_io_common import (
     JSON_VERSION,
     MAX_WEIGHT_PX,
     GraphFormatError,
+    _graph_arg,
     _plain_number,
     _read_text,
 )
+from .paths import path_arg
 
 
 # ---------------------------------------------------------------------------
@@ -152,7 +153,8 @@ def _graph_json_text(graph: TopoGraph, name: str) -> str:
 
 def write_json(graph: TopoGraph, path: str | os.PathLike[str]) -> None:
     """Write ``graph`` as TopoPatrol JSON (schema in the module docstring; atomic)."""
-    path = Path(path)
+    _graph_arg(graph, "write_json()")
+    path = path_arg(path, "path", "write_json()")
     atomic_write_text(path, _graph_json_text(graph, str(path)))
 
 
@@ -373,7 +375,7 @@ def _kind(value: Any) -> str:
 
 def read_json(path: str | os.PathLike[str]) -> TopoGraph:
     """Read a TopoPatrol JSON graph (schema in the module docstring)."""
-    path = Path(path)
+    path = path_arg(path, "path", "read_json()")
     text = _read_text(path)
     if not text.strip():
         raise GraphFormatError(f"{path}: file is empty (expected a {JSON_FORMAT} JSON object)")
@@ -385,4 +387,7 @@ def read_json(path: str | os.PathLike[str]) -> TopoGraph:
         ) from None
     except RecursionError:
         raise GraphFormatError(f"{path}: not valid JSON: nested too deeply") from None
+    except ValueError as exc:  # Python's limit on the digits of an int
+        reason = str(exc).split(";")[0]
+        raise GraphFormatError(f"{path}: holds a number too long to read ({reason})") from None
     return _JsonReader(str(path)).parse(doc)

@@ -130,9 +130,15 @@ def _check(p: Params, source: Callable[[str], str]) -> None:
         value = getattr(p, name)
         if value is None and allow_none:
             return
-        if not is_number(value) or math.isnan(value):
+        if not is_number(value):
             raise fail(name, "a number")
-        if finite and not math.isfinite(value):
+        try:
+            as_float = float(value)
+        except OverflowError:  # an int beyond the float range
+            raise fail(name, "finite" if finite else "a number of at most 1.8e308") from None
+        if math.isnan(as_float):
+            raise fail(name, "a number")
+        if finite and not math.isfinite(as_float):
             raise fail(name, "finite")
         if value < 0 or (positive and value == 0):
             raise fail(name, "> 0" if positive else ">= 0")

@@ -8,10 +8,13 @@ import math
 import numbers
 import os
 import re
+import stat
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from .paths import path_problem
 
 
 class _Loader(yaml.SafeLoader):
@@ -35,17 +38,34 @@ _Loader.add_implicit_resolver(
 def read_mapping(path: str | os.PathLike, what: str = "config file") -> dict:
     """The mapping in a YAML file ({} for an empty file); ValueError naming the file otherwise."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such {what}")
+    if "\x00" in str(path):
+        raise ValueError(f"{str(path)!r}: contains a NUL byte; give a file path")
+    try:
+        mode = path.stat().st_mode
+    except OSError as exc:
+        raise ValueError(path_problem(path, exc, what)) from None
+    if stat.S_ISDIR(mode):
+        raise ValueError(f"{path}: is a folder, not a {what}")
+    if not stat.S_ISREG(mode):
+        raise ValueError(f"{path}: is not a regular file (a pipe or a device?)")
     try:
         doc = yaml.load(path.read_text(), Loader=_Loader)  # noqa: S506 - a SafeLoader
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    except OSError as exc:
+        raise ValueError(path_problem(path, exc, what)) from None
+    except RecursionError:
+        raise ValueError(f"{path}: not valid YAML (nested too deeply)") from None
+    except (yaml.YAMLError, ValueError) as exc:  # ValueError: an int of over 4300 digits, ...
+        raise ValueError(f"{path}: not valid YAML ({yaml_problem(exc)})") from None
     if doc is None:
         return {}
     if not isinstance(doc, dict):
         raise ValueError(f"{path}: expected a mapping of key: value")
     return doc
+
+
+def yaml_problem(exc: Exception) -> str:
+    """The first line of a YAML parse error (or of the ValueError of a value it built)."""
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0].split("; use sys.")[0]
 
 
 def did_you_mean(word: str, choices) -> str:
@@ -71,8 +91,14 @@ def is_number(value) -> bool:
 
 
 def finite_number(value) -> bool:
-    """True for a real number (not a bool) that is neither NaN nor infinite."""
-    return is_number(value) and math.isfinite(value)
+    """True for a real number (not a bool) that is neither NaN nor infinite, nor an int
+    too large for a float."""
+    if not is_number(value):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int beyond the float range
+        return False
 
 
 def finite_xy(value, kinds: tuple[type, ...] = (list, tuple)) -> bool:

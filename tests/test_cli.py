@@ -509,3 +509,194 @@ def test_set_overrides_config(capfd, tmp_path, grid_map):
     ref = tmp_path / "ref.graph"
     save_graph(extract(grid_map, max_edge_length_m=2).graph, ref)
     assert out.read_text() == ref.read_text()
+
+
+# ---- image headers and OpenCV's messages ------------------------------------------------------
+def test_a_long_comment_in_a_huge_pgm_header_gives_one_line(capfd, tmp_path):
+    """The comment pushed the size past the 4096 bytes read: cv2.error's traceback."""
+    big = tmp_path / "h.pgm"
+    big.write_bytes(b"P5\n#" + b"x" * 5000 + b"\n100000 100000\n255\n" + b"\xfe" * 1000)
+    code, stdout, stderr = run_main(capfd, [big, "-o", tmp_path / "o.graph"])
+    assert_one_error_line(code, stdout, stderr, "h.pgm")
+    assert stderr == [
+        f"topo-extract: error: {big}: 100000x100000 px exceeds the limit of 100000000 px; "
+        "crop or downsample the map"
+    ]
+    assert not (tmp_path / "o.graph").exists()
+
+
+def run_cli(tmp_path: Path, *argv, driver: str | None = None) -> subprocess.CompletedProcess:
+    """``python -m extraction.cli ARGV`` (or ``python -c DRIVER ARGV``) in a fresh process."""
+    head = ["-m", "extraction.cli"] if driver is None else ["-c", driver]
+    return subprocess.run(
+        [sys.executable, *head, *map(str, argv)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+
+
+@pytest.mark.parametrize(
+    ("data", "problem"),
+    [
+        (b"P5\n80 ", "truncated image: the file ends inside its header"),
+        # reaches OpenCV, which printed "[ERROR:0@0.7] global loadsave.cpp:1377 imdecode_ ..."
+        (b"P5\n80 x60\n255\n" + b"\0" * 100, "not a readable image (expected PGM, PNG, ...)"),
+    ],
+    ids=["truncated", "garbled"],
+)
+def test_opencv_prints_nothing_on_stderr(tmp_path, data, problem):
+    (tmp_path / "t.pgm").write_bytes(data)
+    done = run_cli(tmp_path, "t.pgm", "-o", "o.graph")
+    assert (done.returncode, done.stdout) == (2, "")
+    assert done.stderr == f"topo-extract: error: t.pgm: {problem}\n"
+
+
+def test_codec_libraries_print_nothing_on_stderr(capfd, tmp_path):
+    """libjpeg printed "Corrupt JPEG data: 20 extraneous bytes before marker 0xd9" and
+    libtiff (through OpenCV's log) "TIFF_Error ..." on stderr, beside our line."""
+    ok, jpeg = cv2.imencode(".jpg", room_image())
+    jpeg = jpeg.tobytes()
+    end = jpeg.rfind(b"\xff\xd9")
+    (tmp_path / "extra.jpg").write_bytes(jpeg[:end] + b"\0" * 20 + jpeg[end:])
+    code, stdout, stderr = run_main(capfd, [tmp_path / "extra.jpg", "-o", tmp_path / "o.graph"])
+    assert (code, stderr, len(stdout)) == (0, [], 1)
+    ok, tiff = cv2.imencode(".tif", room_image())
+    (tmp_path / "cut.tif").write_bytes(tiff.tobytes()[:60])
+    code, stdout, stderr = run_main(capfd, [tmp_path / "cut.tif", "-o", tmp_path / "t.graph"])
+    assert_one_error_line(code, stdout, stderr, "cut.tif")
+    assert stderr == [
+        f"topo-extract: error: {tmp_path / 'cut.tif'}: not a readable image (expected PGM, PNG, ...)"
+    ]
+
+
+# ---- symbolic link loops -------------------------------------------------------------------------
+def make_loop(folder: Path, name: str) -> Path:
+    (folder / name).symlink_to(f"other-{name}")
+    (folder / f"other-{name}").symlink_to(name)
+    return folder / name
+
+
+LOOP = "is a symbolic link loop (it leads back to itself)"
+
+
+def test_a_map_in_a_symlink_loop_gives_one_line(capfd, tmp_path):
+    """Path.resolve raised RuntimeError("Symlink loop from ...")."""
+    loop = make_loop(tmp_path, "a.pgm")
+    code, stdout, stderr = run_main(capfd, [loop, "-o", tmp_path / "o.graph"])
+    assert_one_error_line(code, stdout, stderr, "a.pgm")
+    assert stderr == [f"topo-extract: error: {loop}: {LOOP}; point it at an image file"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.pgm", "other-a.pgm"]
+
+
+@pytest.mark.parametrize("option", ["-o", "--json", "--png"])
+def test_an_output_in_a_symlink_loop_gives_one_line(capfd, tmp_path, option):
+    room = write_pgm(tmp_path / "room.pgm", room_image())
+    suffix = {"-o": ".graph", "--json": ".json", "--png": ".png"}[option]
+    loop = make_loop(tmp_path, f"out{suffix}")
+    argv = [room, option, loop] + ([] if option == "-o" else ["-o", tmp_path / "o.graph"])
+    code, stdout, stderr = run_main(capfd, argv)
+    assert_one_error_line(code, stdout, stderr, f"out{suffix}")
+    assert stderr == [f"topo-extract: error: {loop}: {LOOP}; remove it or give another output file"]
+    assert os.readlink(loop) == f"other-out{suffix}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["room.pgm", f"out{suffix}", f"other-out{suffix}"]
+    )
+
+
+# ---- Ctrl-C ----------------------------------------------------------------------------------------
+# The child sends itself SIGINT at a known point (no timing): inside a pipeline stage,
+# or while the second of two outputs is being synced.
+INTERRUPT_IN_STAGE = """
+import os, signal, sys
+from extraction import cli, topology
+
+def detect_vertices(*args, **kwargs):
+    os.kill(os.getpid(), signal.SIGINT)  # KeyboardInterrupt at the next bytecode
+    raise AssertionError("SIGINT was not delivered")
+
+topology.detect_vertices = detect_vertices
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+INTERRUPT_IN_WRITE = """
+import os, signal, sys
+from extraction import cli
+
+real_fsync, calls = os.fsync, []
+
+def fsync(fd):
+    calls.append(fd)
+    if len(calls) == 2:  # the first output is staged, the second half done
+        os.kill(os.getpid(), signal.SIGINT)
+        raise AssertionError("SIGINT was not delivered")
+    real_fsync(fd)
+
+os.fsync = fsync
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("driver", [INTERRUPT_IN_STAGE, INTERRUPT_IN_WRITE], ids=["stage", "write"])
+def test_ctrl_c_gives_one_line_exit_130_and_no_output(tmp_path, driver):
+    """A 30-line KeyboardInterrupt traceback was printed."""
+    write_pgm(tmp_path / "room.pgm", room_image())
+    (tmp_path / "keep.json").write_text("old\n")
+    done = run_cli(tmp_path, "room.pgm", "-o", "o.graph", "--json", "keep.json", driver=driver)
+    assert (done.returncode, done.stdout, done.stderr) == (130, "", "topo-extract: interrupted\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.json", "room.pgm"]
+    assert (tmp_path / "keep.json").read_text() == "old\n"
+
+
+def test_a_run_removes_the_stale_temporaries_of_its_outputs(capfd, tmp_path):
+    """A run killed with kill -9 left .o.graph.<pid>.XXXXXXXX.tmp; the next run of the
+    same command removes it (its PID is dead) but not a live writer's."""
+    room = write_pgm(tmp_path / "room.pgm", room_image())
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    dead_pid = int(dead.stdout)
+    try:
+        os.kill(dead_pid, 0)
+        pytest.skip(f"PID {dead_pid} was reused at once")
+    except ProcessLookupError:
+        pass
+    (tmp_path / f".o.graph.{dead_pid}.abcd1234.tmp").write_text("half")
+    live = tmp_path / f".o.graph.{os.getpid()}.abcd1234.tmp"
+    live.write_text("in progress")
+    code, stdout, stderr = run_main(capfd, [room, "-o", tmp_path / "o.graph"])
+    assert code == 0, stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live.name, "o.graph", "room.pgm"])
+
+
+# ---- --set values the fuzzer broke ---------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("item", "message"),
+    [
+        # RecursionError traceback
+        (
+            "robot_loc=" + "[" * 3000 + "]" * 3000,
+            "--set 'robot_loc=[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[...': value is not "
+            "a number, list, bool or string",
+        ),
+        # "Exceeds the limit (4300 digits) for integer string conversion", naming nothing
+        (
+            "spur_min_m=1" + "0" * 5000,
+            "--set 'spur_min_m=1000000000000000000000000000000000000000000000...': value is not "
+            "a number, list, bool or string",
+        ),
+        # OverflowError traceback from math.isnan
+        (
+            "spur_min_m=1" + "0" * 400,
+            f"--set: 'spur_min_m' must be a number of at most 1.8e308, got {10**400}",
+        ),
+    ],
+    ids=["nested", "digits", "beyond-float"],
+)
+def test_set_values_that_broke_the_parser_give_one_line(capfd, tmp_path, item, message):
+    room = write_pgm(tmp_path / "room.pgm", room_image())
+    code, stdout, stderr = run_main(capfd, [room, "-o", tmp_path / "o.graph", "--set", item])
+    assert_one_error_line(code, stdout, stderr, "--set")
+    assert stderr == [f"topo-extract: error: {message}"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["room.pgm"]

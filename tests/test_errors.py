@@ -7,6 +7,7 @@ from their header, before anything is decoded or allocated.
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import cv2
@@ -264,6 +265,15 @@ def test_robot_close_refuses_a_robot_far_from_the_skeleton(tmp_path):
         ({"origin": [0.0, float("inf")]}, "origin"),
         ({"resolution": float("nan")}, "resolution"),
         ({"resolution": 0.0}, "resolution"),
+        ({"resolution": 10**400}, "resolution"),  # OverflowError
+        # TypeError or OverflowError from float()/int(), or "could not convert" naming nothing
+        ({"occupied_thresh": [1]}, "occupied_thresh"),
+        ({"occupied_thresh": "x"}, "occupied_thresh"),
+        ({"free_thresh": 10**400}, "free_thresh"),
+        ({"free_thresh": 1.5}, "free_thresh"),
+        ({"min_unknown": [1]}, "min_unknown"),
+        ({"max_unknown": 300}, "max_unknown"),
+        ({"negate": "yes"}, "negate"),
     ],
 )
 def test_load_map_checks_its_metadata_arguments(metadata, word):
@@ -352,3 +362,208 @@ def test_public_error_types_are_value_errors():
     assert issubclass(extraction.MapLoadError, ValueError)
     assert issubclass(extraction.ExtractionError, ValueError)
     assert issubclass(extraction.GraphFormatError, ValueError)
+
+
+# ---- image headers: every format, comments anywhere ---------------------------------------------
+def test_a_long_comment_does_not_hide_a_huge_pgm_header(tmp_path, no_decoding):
+    """The header was read from the first 4096 bytes only: a longer comment hid the size
+    from the check and OpenCV's own limit raised cv2.error."""
+    big = tmp_path / "h.pgm"
+    big.write_bytes(b"P5\n#" + b"x" * 5000 + b"\n100000 100000\n255\n" + b"\xfe" * 1000)
+    msg = raises(big, error=MapLoadError)
+    assert msg == (
+        f"{big}: 100000x100000 px exceeds the limit of {load.MAX_PIXELS} px; "
+        "crop or downsample the map"
+    )
+
+
+@pytest.mark.parametrize("end", [b"\r", b"\r\n", b"\n"], ids=["CR", "CRLF", "LF"])
+def test_pgm_comments_may_end_with_a_carriage_return(tmp_path, end):
+    """OpenCV ends a header comment at CR or LF; the maxval (here 100) after a comment
+    ended by CR was missed, and the samples were not scaled."""
+    img = np.array([[0, 50, 100]] * 3, np.uint8)
+    plain = tmp_path / "plain.pgm"
+    plain.write_bytes(b"P5\n3 3\n100\n" + img.tobytes())
+    commented = tmp_path / "commented.pgm"
+    commented.write_bytes(
+        b"P5\n#c" + end + b"3 #w" + end + b"3\n#m" + end + b"100\n" + img.tobytes()
+    )
+    assert load._read_image(commented).tolist() == load._read_image(plain).tolist()
+    assert load._read_image(plain).tolist() == [[0, 127.5, 255]] * 3
+
+
+@pytest.mark.parametrize(
+    ("header", "size"),
+    [
+        (struct.pack("<IiiHHI", 40, 20000, 20000, 1, 8, 0), "20000x20000"),
+        (struct.pack("<IiiHHI", 124, 30000, -4000, 1, 24, 0), "30000x4000"),  # top-down rows
+        (struct.pack("<IHHHH", 12, 65535, 65535, 1, 8), "65535x65535"),  # OS/2 core header
+    ],
+    ids=["info", "top-down", "core"],
+)
+def test_huge_bmp_is_refused_from_its_header(tmp_path, no_decoding, header, size):
+    big = tmp_path / "huge.bmp"
+    big.write_bytes(
+        b"BM" + struct.pack("<IHHI", 0, 0, 0, 14 + len(header)) + header.ljust(40, b"\0")
+    )
+    msg = raises(big, error=MapLoadError)
+    assert (
+        msg
+        == f"{big}: {size} px exceeds the limit of {load.MAX_PIXELS} px; crop or downsample the map"
+    )
+
+
+@pytest.mark.parametrize(
+    ("data", "problem"),
+    [
+        (b"P5\n80 ", "truncated image: the file ends inside its header"),
+        (b"P5\n80 60", "truncated image: the file ends inside its header"),
+        (b"P5\n80 60\n# maxval follows", "truncated image: the file ends inside its header"),
+        (b"P5 99999999999 5 255\n", "image header: width 99999999999 is too large"),
+        (
+            b"P2 5 " + b"9" * 5000 + b" 255\n",
+            "image header: height 99999999999999999999... is too large",
+        ),
+        (b"P5 0 5 255\n\0", "image header says 0x5 px"),
+        (b"P5 5 5 70000\n" + b"\0" * 50, "image header: maxval 70000 is not in 1..65535"),
+        (
+            b"P2 9000 9000 255\n1 2 3\n",
+            "truncated image: its header says 9000x9000 px, which needs at least 162000016 bytes, but the file has 23",
+        ),
+    ],
+    ids=["no-height", "no-maxval", "in-comment", "wide", "digits", "zero", "maxval", "ascii"],
+)
+def test_bad_pnm_headers_say_what_is_wrong(tmp_path, data, problem):
+    bad = tmp_path / "bad.pgm"
+    bad.write_bytes(data)
+    assert raises(bad, error=MapLoadError) == f"{bad}: {problem}"
+
+
+def test_opencv_refusing_an_image_is_a_map_load_error(tmp_path):
+    """Under our pixel limit but wider than OpenCV's 2**20 px: cv2.imdecode raised cv2.error."""
+    wide = tmp_path / "wide.pbm"
+    wide.write_bytes(b"P4\n1100000 3\n" + b"\0" * (137500 * 3))
+    msg = raises(wide, error=MapLoadError)
+    assert msg.startswith(f"{wide}: not a readable image: OpenCV refused it (")
+    assert msg.endswith("); re-save it as an 8-bit greyscale PGM or PNG")
+
+
+def test_float_samples_are_refused_naming_the_file(tmp_path):
+    """A PFM decodes to float32 samples: np.iinfo raised a ValueError naming no file."""
+    pfm = tmp_path / "m.pfm"
+    pfm.write_bytes(b"Pf\n4 4\n-1.0\n" + np.ones((4, 4), "<f4").tobytes())
+    assert raises(pfm, error=MapLoadError) == (
+        f"{pfm}: float32 samples (a PFM or HDR image?) are not supported; "
+        "save the map as an 8-bit greyscale PGM or PNG"
+    )
+
+
+# ---- symbolic link loops, odd paths and arguments ------------------------------------------------
+@pytest.fixture
+def loop(tmp_path: Path):
+    """``loop(name)``: a symbolic link ``name`` in a two-link loop."""
+
+    def make(name: str) -> Path:
+        other = tmp_path / f"other-{name}"
+        (tmp_path / name).symlink_to(other.name)
+        other.symlink_to(name)
+        return tmp_path / name
+
+    return make
+
+
+LOOP = "is a symbolic link loop (it leads back to itself)"
+
+
+def test_a_map_image_in_a_symlink_loop(loop):
+    image = loop("a.pgm")
+    assert raises(image, error=MapLoadError) == f"{image}: {LOOP}; point it at an image file"
+
+
+def test_a_map_yaml_or_config_in_a_symlink_loop(loop, free_map):
+    cfg = loop("m.yaml")
+    assert raises(cfg, error=MapLoadError) == f"{cfg}: {LOOP}; point it at a map file"
+    params = loop("p.yaml")
+    assert raises(free_map, config=params) == f"{params}: {LOOP}; point it at a config file"
+
+
+def test_a_yaml_image_field_naming_a_symlink_loop(tmp_path, loop):
+    loop("m.pgm")
+    cfg = write_yaml(tmp_path / "m.yaml", "image: m.pgm\nresolution: 0.05\n")
+    assert raises(cfg, error=MapLoadError) == (
+        f"{cfg}: field 'image' names {tmp_path / 'm.pgm'}, {LOOP[3:]}; point it at the map image"
+    )
+
+
+def test_a_yaml_image_field_naming_an_impossible_path(tmp_path):
+    """A name longer than the file system allows: pathlib raised OSError (not ValueError)."""
+    cfg = write_yaml(tmp_path / "m.yaml", f"image: {'x' * 300}.pgm\nresolution: 0.05\n")
+    msg = raises(cfg, error=MapLoadError)
+    assert msg == (
+        f"{cfg}: field 'image' names {tmp_path / ('x' * 300 + '.pgm')}, which cannot be read "
+        "(File name too long)"
+    )
+
+
+@pytest.mark.parametrize(
+    ("source", "message"),
+    [
+        (None, "map source must be a map YAML or image path or a numpy array, got NoneType"),
+        (b"room.pgm", "map source must be a map YAML or image path or a numpy array, got bytes"),
+        ("a\0b.pgm", "map source 'a\\x00b.pgm' contains a NUL byte; give a file path"),
+    ],
+    ids=["None", "bytes", "NUL"],
+)
+def test_extract_source_that_is_not_a_path(source, message):
+    assert raises(source, error=MapLoadError) == message
+
+
+def test_extract_config_path_with_a_nul_byte(free_map):
+    assert (
+        raises(free_map, config="p\0.yaml")
+        == "'p\\x00.yaml': contains a NUL byte; give a file path"
+    )
+
+
+# ---- map YAML and parameters the fuzzer broke (tests/test_fuzz.py) --------------------------------
+@pytest.mark.parametrize(
+    ("text", "problem"),
+    [
+        # an int beyond the float range: math.isfinite raised OverflowError
+        ("origin: [-1" + "0" * 400 + ", 0, 0]\n", "field 'origin' must be a list [x, y, yaw], got"),
+        ("resolution: 1" + "0" * 400 + "\n", "field 'resolution' must be a finite number, got"),
+        # an int of over 4300 digits: PyYAML's int() raised a ValueError naming no file
+        (
+            "origin: [1" + "0" * 5000 + ", 0, 0]\n",
+            "not valid YAML (Exceeds the limit (4300 digits)",
+        ),
+        # nested past the recursion limit: RecursionError
+        ("origin: " + "[" * 600 + "]" * 600 + "\n", "not valid YAML (nested too deeply)"),
+    ],
+    ids=["huge-origin", "huge-resolution", "digits", "nested"],
+)
+def test_map_yaml_numbers_and_nesting_found_by_the_fuzzer(tmp_path, free_map, text, problem):
+    cfg = write_yaml(tmp_path / "m.yaml", "image: room.pgm\nresolution: 0.05\n" + text)
+    msg = raises(cfg, error=MapLoadError)
+    assert msg.startswith(f"{cfg}: {problem}"), msg
+
+
+@pytest.mark.parametrize(
+    ("name", "must"),
+    [
+        ("speck_area_m2", "finite"),
+        ("spur_min_m", "a number of at most 1.8e308"),  # may be .inf, not beyond
+        ("max_distance", "a number of at most 1.8e308"),
+    ],
+)
+def test_a_parameter_beyond_the_float_range(free_map, name, must):
+    """math.isnan(10**400) raised OverflowError."""
+    huge = 10**400
+    assert raises(free_map, **{name: huge}) == f"extract(): '{name}' must be {must}, got {huge!r}"
+
+
+def test_load_map_image_argument_must_be_a_file_name(free_map):
+    """image=5 read as "missing required field 'image'"."""
+    with pytest.raises(MapLoadError) as info:
+        load_map(free_map, image=5)
+    assert str(info.value) == f"{free_map}: image must be a file name (relative to it), got 5"

@@ -5,7 +5,10 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import stat
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -15,7 +18,7 @@ from conftest import ANCHOR_MAP_NAMES, ANCHORS_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from extraction import atomic
+from extraction import atomic, graph_io
 from extraction.atomic import atomic_write_bytes, atomic_write_text
 from extraction.graph import (
     DIRECTIONS,
@@ -928,3 +931,168 @@ def test_parallel_edges_pair_by_cost_and_direction(tmp_path, recwarn):
     assert g.problems() == []
     pairs = sorted((e.weight_px, e.slot_u, e.slot_v) for e in g.edges)
     assert pairs == [(20, 0, 1), (30, 1, 0)]
+
+
+# ---------------------------------------------------------------------------
+# arguments that are not paths or graphs (ValueError naming the argument)
+# ---------------------------------------------------------------------------
+_GRAPH = "graph must be a TopoGraph, got"
+_PATH = "path must be a file path (a str or pathlib.Path), got"
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda g, d: load_graph(None), f"load_graph(): {_PATH} None"),
+        (lambda g, d: load_graph(5), f"load_graph(): {_PATH} int"),
+        (lambda g, d: load_graph(b"x.graph"), f"load_graph(): {_PATH} bytes"),
+        (
+            lambda g, d: load_graph("x\0.graph"),
+            "load_graph(): path 'x\\x00.graph' contains a NUL byte; give a file path",
+        ),
+        (lambda g, d: read_graph_file(None), f"read_graph_file(): {_PATH} None"),
+        (lambda g, d: read_json(None), f"read_json(): {_PATH} None"),
+        (lambda g, d: save_graph(g, None), f"save_graph(): {_PATH} None"),
+        (lambda g, d: save_graph(None, d / "x.graph"), f"save_graph(): {_GRAPH} None"),
+        (lambda g, d: save_graph("text", d / "x.json"), f"save_graph(): {_GRAPH} str"),
+        (lambda g, d: write_graph_file(g, None), f"write_graph_file(): {_PATH} None"),
+        (lambda g, d: write_graph_file(None, d / "x.graph"), f"write_graph_file(): {_GRAPH} None"),
+        (lambda g, d: write_json(g, None), f"write_json(): {_PATH} None"),
+        (lambda g, d: write_json([], d / "x.json"), f"write_json(): {_GRAPH} list"),
+        (lambda g, d: graph_io.graph_text(g, None), f"graph_text(): {_PATH} None"),
+    ],
+    ids=[
+        "load-None",
+        "load-int",
+        "load-bytes",
+        "load-NUL",
+        "read_graph_file",
+        "read_json",
+        "save-path",
+        "save-None",
+        "save-str",
+        "write_graph_file-path",
+        "write_graph_file-graph",
+        "write_json-path",
+        "write_json-graph",
+        "graph_text",
+    ],
+)
+def test_graph_io_arguments_that_are_not_paths_or_graphs(tmp_path, call, message):
+    """load_graph(None) raised TypeError, save_graph(None, ...) AttributeError."""
+    with pytest.raises(ValueError) as info:
+        call(_example_graph(), tmp_path)
+    assert type(info.value) is ValueError
+    assert str(info.value) == message
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------
+# symbolic link loops
+# ---------------------------------------------------------------------------
+def _loop(tmp_path: Path, name: str) -> Path:
+    (tmp_path / name).symlink_to(f"other-{name}")
+    (tmp_path / f"other-{name}").symlink_to(name)
+    return tmp_path / name
+
+
+@pytest.mark.parametrize("suffix", [".graph", ".json"])
+def test_loading_a_symlink_loop(tmp_path, suffix):
+    path = _loop(tmp_path, f"g{suffix}")
+    with pytest.raises(GraphFormatError) as info:
+        load_graph(path)
+    assert str(info.value) == (
+        f"{path}: is a symbolic link loop (it leads back to itself); point it at a graph file"
+    )
+
+
+@pytest.mark.parametrize("suffix", [".graph", ".json"])
+def test_saving_to_a_symlink_loop_is_refused(tmp_path, suffix):
+    """os.replace swapped the looping link for the file without a word."""
+    path = _loop(tmp_path, f"g{suffix}")
+    with pytest.raises(ValueError) as info:
+        save_graph(_example_graph(), path)
+    assert str(info.value) == (
+        f"{path}: is a symbolic link loop (it leads back to itself); "
+        "remove it or give another output file"
+    )
+    assert os.readlink(path) == f"other-g{suffix}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"g{suffix}", f"other-g{suffix}"]
+
+
+# ---------------------------------------------------------------------------
+# numbers too long to read (found by tests/test_fuzz.py)
+# ---------------------------------------------------------------------------
+def test_graph_file_with_a_number_of_thousands_of_digits(tmp_path):
+    """int() of over 4300 digits raised a ValueError naming no file."""
+    path = write(tmp_path, layout(HEADER, V0, "1 " + "1" * 5000 + " 10 2  0 W 20  2 N 15", V2))
+    with pytest.raises(GraphFormatError) as info:
+        load_graph(path)
+    assert str(info.value) == (
+        f"{path}: token '11111111111111111111'... (5000 characters) is too long for a number "
+        "or a direction (line 17)"
+    )
+
+
+def test_json_with_a_number_of_thousands_of_digits(tmp_path):
+    doc = json.dumps(_json_doc()).replace('"col": 10', '"col": 1' + "0" * 5000, 1)
+    assert "0" * 5000 in doc
+    path = write(tmp_path, doc, "big.json")
+    with pytest.raises(GraphFormatError) as info:
+        load_graph(path)
+    assert str(info.value) == (
+        f"{path}: holds a number too long to read (Exceeds the limit (4300 digits) for "
+        "integer string conversion: value has 5001 digits)"
+    )
+
+
+# ---------------------------------------------------------------------------
+# stale temporary files of killed writers
+# ---------------------------------------------------------------------------
+def _dead_pid() -> int:
+    """The PID of a process that has finished (and been reaped)."""
+    child = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    pid = int(child.stdout)
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return pid
+    pytest.skip(f"PID {pid} was reused at once")
+
+
+@pytest.mark.skipif(os.name != "posix", reason="the liveness test is POSIX's kill(pid, 0)")
+def test_a_write_removes_the_stale_temporaries_of_its_target(tmp_path):
+    """After kill -9, ``.out.graph.<pid>.XXXXXXXX.tmp`` stayed; the next write of
+    out.graph removes those of dead writers and leaves the others alone."""
+    dead, live = _dead_pid(), os.getpid()
+    stale = tmp_path / f".out.graph.{dead}.abcd1234.tmp"
+    running = tmp_path / f".out.graph.{live}.efgh5678.tmp"  # a writer at work
+    old_style = tmp_path / ".out.graph.ijkl9012.tmp"  # no PID: whose is unknown
+    other = tmp_path / f".other.graph.{dead}.mnop3456.tmp"  # another target's
+    longer = tmp_path / f".out.graph.{dead}.x.qrst7890.tmp"  # not the pattern
+    for path in (stale, running, old_style, other, longer):
+        path.write_text("half a graph")
+    save_graph(_example_graph(), tmp_path / "out.graph")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["out.graph", running.name, old_style.name, other.name, longer.name]
+    )
+    assert load_graph(tmp_path / "out.graph").n_vertices == 2
+
+
+def test_temporary_files_carry_the_writers_pid(tmp_path, monkeypatch):
+    seen = []
+    real_replace = os.replace
+
+    def replace(src, dst):
+        seen.append(Path(src).name)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    atomic_write_bytes(tmp_path / "x.bin", b"data")
+    assert len(seen) == 1
+    assert re.fullmatch(rf"\.x\.bin\.{os.getpid()}\.[a-z0-9_]{{8}}\.tmp", seen[0]), seen[0]
