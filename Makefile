@@ -41,7 +41,7 @@ format: $(VENV)/.dev
 
 # Overlays of the patrolling_sim anchor maps (not ours to commit): out/figures/
 figures: $(VENV)/.dev
-	$(BIN)/python -m extraction.figures --anchors ../shared/anchors/patrolling_sim -o out/figures
+	$(BIN)/python benchmarks/figures.py --anchors $(ANCHORS) -o out/figures
 
 bench: $(VENV)/.dev
 	$(BIN)/python benchmarks/extraction.py
@@ -60,7 +60,7 @@ graphs: $(VENV)/.core
 baselines: $(VENV)/.dev graphs
 	$(BIN)/topo-eval --config configs/eval/patrolling_sim.yaml -o out/eval/patrolling_sim --resume
 	$(BIN)/topo-eval --config configs/eval/extracted.yaml -o out/eval/extracted --resume
-	$(BIN)/python -m agents.publish out/eval/patrolling_sim --compare out/eval/extracted -o docs/baselines.md
+	$(BIN)/python -m agents.evaluation.publish out/eval/patrolling_sim --compare out/eval/extracted -o docs/baselines.md
 
 # Regenerate the bundled maps and their graphs
 maps: $(VENV)/.core

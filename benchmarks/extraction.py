@@ -5,7 +5,10 @@ next to the median time of ``skimage.morphology.skeletonize`` on the free mask
 (pixels >= 250 of the whole image) measured in the same run, and the ratio.
 Target (issue 2): on DIAG_floor1 + broughton together, ratio <= 1.0.
 
-    python benchmarks/extraction.py [--repeat 7] [--anchors ../shared/anchors/patrolling_sim]
+    python benchmarks/extraction.py [--repeat 7] [--anchors DIR]
+
+``--anchors``: patrolling_sim's anchor folder, by default ``anchors/patrolling_sim`` under
+the data root (``shared`` beside the checkout).
 """
 
 from __future__ import annotations

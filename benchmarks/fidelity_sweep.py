@@ -1,7 +1,7 @@
 """How configs/maps/{example,cumberland}.yaml were chosen: a grid over the main parameters.
 
 For each combination, extract the anchor map and compare with the graph
-patrolling_sim ships (extraction.compare); print the best combinations among
+patrolling_sim ships (benchmarks/fidelity.py); print the best combinations among
 those within the vertex-count target (15 %), by the recall further below its
 target (vertices 75 %, edges 70 %), then by their sum.
 Each map keeps its config's greyscale classes (``CLASS_KEYS``: cumberland
@@ -13,9 +13,9 @@ benchmark: a reproducible record.
     python benchmarks/fidelity_sweep.py --relocation   # the relocation's constants
     python benchmarks/fidelity_sweep.py --bleeding     # each config, min_distance 0-8
 
-``--relocation`` keeps each map's config and varies the constants of
-``extraction.relocate.relocate_junctions`` (in multiples of the junction's
-clearance, and the lines' tolerance in px), printing both maps' figures.
+``--relocation`` keeps each map's config and varies the ``relocate`` stage's
+parameters (``relocate.near``, ``.far``, ``.max_shift`` in multiples of the
+junction's clearance, ``.tolerance`` in px), printing both maps' figures.
 """
 
 from __future__ import annotations
@@ -27,13 +27,16 @@ from multiprocessing import Pool
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+HERE = Path(__file__).resolve().parent
+# this folder holds a module named like the package: import the package first
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != HERE]
 sys.path.insert(0, str(ROOT))
 
-from extraction import extract, load_graph, pipeline  # noqa: E402
-from extraction.compare import compare  # noqa: E402
-from extraction.relocate import relocate_junctions  # noqa: E402
+from extraction import extract, load_graph  # noqa: E402
 from extraction.yamlio import read_mapping  # noqa: E402
+
+sys.path.append(str(HERE))
+from fidelity import compare  # noqa: E402
 
 ANCHORS = ROOT.parent / "shared" / "anchors" / "patrolling_sim" / "maps"
 CONFIGS = ROOT / "configs" / "maps"
@@ -95,18 +98,15 @@ def sweep_parameters(names: list[str], classes: bool = True) -> None:
 
 def sweep_relocation() -> None:
     print(" ".join(RELOCATION_GRID), " ".join(f"{n} (v/e)" for n in METHOD_MAPS))
-    try:
-        for values in itertools.product(*RELOCATION_GRID.values()):
-            constants = dict(zip(RELOCATION_GRID, values, strict=True))
-            pipeline.relocate_junctions = functools.partial(relocate_junctions, **constants)
-            cells = []
-            for name in METHOD_MAPS:
-                ex = extract(ANCHORS / name / f"{name}.yaml", CONFIGS / f"{name}.yaml")
-                f = compare(ex.graph, reference(name))
-                cells.append(f"{f.vertex_recall:.0%}/{f.edge_recall:.0%}")
-            print(*values, *cells, flush=True)
-    finally:
-        pipeline.relocate_junctions = relocate_junctions
+    for values in itertools.product(*RELOCATION_GRID.values()):
+        constants = dict(zip(RELOCATION_GRID, values, strict=True))
+        cells = []
+        for name in METHOD_MAPS:
+            config = CONFIGS / f"{name}.yaml"
+            ex = extract(ANCHORS / name / f"{name}.yaml", config, relocate=constants)
+            f = compare(ex.graph, reference(name))
+            cells.append(f"{f.vertex_recall:.0%}/{f.edge_recall:.0%}")
+        print(*values, *cells, flush=True)
 
 
 def sweep_bleeding() -> None:

@@ -7,7 +7,10 @@ broughton with their configs, and a synthetic floor of corridors filling the who
 image (the chosen region's bounding box is then the whole map, the worst case).
 The limit (``extraction.load.MAX_PIXELS``) times the worst figure is the bound.
 
-    python benchmarks/memory.py [--anchors ../shared/anchors/patrolling_sim] [--side 4000]
+    python benchmarks/memory.py [--anchors DIR] [--side 4000]
+
+``--anchors``: patrolling_sim's anchor folder, by default ``anchors/patrolling_sim`` under
+the data root (``shared`` beside the checkout).
 """
 
 from __future__ import annotations

@@ -6,6 +6,9 @@ import argparse
 import os
 from pathlib import Path
 
+from .graph import save_graph
+from .pipeline import extract
+from .render import overlay, write_png
 from .yamlio import did_you_mean
 
 MAPS_DIR = Path(__file__).resolve().parent / "maps"
@@ -47,10 +50,6 @@ def resolve_map(source: str | os.PathLike) -> Path:
 
 def rebuild(docs: Path | None = None) -> None:
     """Re-extract every bundled map's graph (.graph + .json) and, optionally, overlays."""
-    from .graph_io import save_graph
-    from .pipeline import extract
-    from .render import overlay, write_png
-
     for name in bundled_names():
         ex = extract(bundled_map(name))
         save_graph(ex.graph, bundled_graph(name))

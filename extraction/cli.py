@@ -69,8 +69,9 @@ def run(argv: list[str] | None = None) -> str:
     """Run the command; returns its one-line summary. Raises ValueError on bad input."""
     from .atomic import atomic_write_many
     from .bundled import resolve_map
-    from .graph_io import SUPPORTED_SUFFIXES, graph_text
-    from .pipeline import extract, make_params
+    from .graph import SUPPORTED_SUFFIXES, graph_text
+    from .params import make_params
+    from .pipeline import extract
     from .render import overlay, png_bytes
 
     args = build_parser().parse_args(argv)
@@ -89,7 +90,7 @@ def run(argv: list[str] | None = None) -> str:
     source = resolve_map(args.map)
     _check_destinations(
         [out for out in (args.output, args.json, args.png) if out is not None],
-        _input_files(source, params.image) + ([args.config] if args.config else []),
+        _input_files(source, params.load.image) + ([args.config] if args.config else []),
     )
     ex = extract(source, params)
     # Everything is computed before anything is written, and written all or nothing.

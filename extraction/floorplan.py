@@ -18,26 +18,26 @@ Styles (nominal size, used when ``width_m``/``height_m`` are not given):
 - ``"lab"`` (30 x 20 m): an east-west spine that splits into a loop around a
   block of lab rooms; many rooms; pillars in the largest room.
 
-``write_ros_map`` writes ``name.pgm`` + ``name.yaml`` (map_server format)
-atomically; ``python -m extraction.floorplan`` writes the three bundled maps
-to ``extraction/maps/<name>/<name>.{pgm,yaml}``.
+``write_ros_map`` (:mod:`.ros_map`) writes ``name.pgm`` + ``name.yaml``
+(map_server format) atomically; ``python -m extraction.floorplan`` writes the
+three bundled maps to ``extraction/maps/<name>/<name>.{pgm,yaml}``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import cv2
 import numpy as np
 
-from .atomic import atomic_write_bytes
+from .bundled import MAPS_DIR
+from .ros_map import write_ros_map
 
-FREE = 254
-OCCUPIED = 0
-UNKNOWN = 205
+#: the grey levels drawn (ROS's convention), not the cell classes of extraction.load
+FREE_GREY = 254
+OCCUPIED_GREY = 0
+UNKNOWN_GREY = 205
 
 STYLES: tuple[str, ...] = ("office", "campus", "lab")
 NOMINAL_SIZE_M: dict[str, tuple[float, float]] = {
@@ -47,7 +47,6 @@ NOMINAL_SIZE_M: dict[str, tuple[float, float]] = {
 }
 # Seeds of the bundled maps (extraction/maps/<name>/); the default map is "office".
 BUNDLED_SEEDS: dict[str, int] = {"office": 1, "campus": 2, "lab": 3}
-MAPS_DIR = Path(__file__).resolve().parent / "maps"
 
 WALL_M = 0.2  # interior walls
 OUTER_WALL_M = 0.3
@@ -68,7 +67,7 @@ class _Plan:
         self.res = res
         self.width = int(round(width_m / res))
         self.height = int(round(height_m / res))
-        self.img = np.full((self.height, self.width), UNKNOWN, dtype=np.uint8)
+        self.img = np.full((self.height, self.width), UNKNOWN_GREY, dtype=np.uint8)
         self.t = self.px(WALL_M)
         self.to = max(self.t, self.px(OUTER_WALL_M))
         self.margin = self.px(MARGIN_M)
@@ -88,12 +87,12 @@ class _Plan:
         return int(round(float(self.rng.uniform(lo_m, hi_m)) / self.res))
 
     def solid(self, x0: int, y0: int, x1: int, y1: int) -> None:
-        self.img[y0:y1, x0:x1] = OCCUPIED
+        self.img[y0:y1, x0:x1] = OCCUPIED_GREY
 
     def free(self, x0: int, y0: int, x1: int, y1: int) -> None:
         if x1 <= x0 or y1 <= y0:
             raise _TooSmall(f"empty area ({x0}, {y0}, {x1}, {y1})")
-        self.img[y0:y1, x0:x1] = FREE
+        self.img[y0:y1, x0:x1] = FREE_GREY
 
     def ring(self, x0: int, y0: int, x1: int, y1: int, cw: int) -> None:
         """A corridor loop of width ``cw`` along the inside of rectangle (x0, y0, x1, y1)."""
@@ -382,53 +381,6 @@ def draw_floor(
             f"floor {width_m} x {height_m} m is too small for style {style!r} ({exc})"
         ) from None
     return plan.img
-
-
-# --------------------------------------------------------------------------------------------
-# Output
-# --------------------------------------------------------------------------------------------
-def write_ros_map(
-    image: np.ndarray,
-    directory: str | os.PathLike[str],
-    name: str,
-    resolution: float,
-    origin: tuple[float, float] = (0.0, 0.0),
-) -> Path:
-    """Write ``name.pgm`` (binary P5) and ``name.yaml`` (ROS map_server) atomically.
-
-    Each file goes to a temporary file in ``directory`` first and is then moved
-    into place with ``os.replace`` (``extraction.atomic``), so a reader never
-    sees half a map; the image is written before the YAML that names it.
-    Returns the YAML path.
-    """
-    image = np.asarray(image)
-    if image.ndim != 2 or image.dtype != np.uint8 or image.size == 0:
-        raise ValueError(
-            f"map image must be a non-empty 2-D uint8 array, got {image.dtype} {image.shape}"
-        )
-    if not name or Path(name).name != name:
-        raise ValueError(f"map name must be a plain file name, got {name!r}")
-    if not resolution > 0:
-        raise ValueError(f"resolution must be > 0, got {resolution}")
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    ok, encoded = cv2.imencode(".pgm", image)
-    if not ok:
-        raise ValueError(f"could not encode {name}.pgm")
-    pgm = directory / f"{name}.pgm"
-    yaml_path = directory / f"{name}.yaml"
-    ox, oy = (float(v) for v in origin)
-    text = (
-        f"image: {pgm.name}\n"
-        f"resolution: {float(resolution)!r}\n"
-        f"origin: [{ox!r}, {oy!r}, 0.0]\n"
-        "negate: 0\n"
-        "occupied_thresh: 0.65\n"
-        "free_thresh: 0.196\n"
-    )
-    atomic_write_bytes(pgm, encoded.tobytes())
-    atomic_write_bytes(yaml_path, text.encode())
-    return yaml_path
 
 
 def bundled_floor(name: str) -> np.ndarray:

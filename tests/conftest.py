@@ -1,8 +1,23 @@
 """Shared pytest fixtures."""
 
+import sys
 from pathlib import Path
 
 import pytest
+
+# The test folders tests/agents, tests/topo_gym, tests/extraction (no __init__.py)
+# would be found as namespace packages of those names, hiding the project's packages,
+# when pytest runs without the repository root on sys.path (the ``pytest`` script
+# rather than ``python -m pytest``): the root goes first. This folder (the shared helpers
+# graphs.py and mazes.py) is on sys.path too, as the folder of this conftest.
+_ROOT = str(Path(__file__).resolve().parents[1])
+if sys.path[:1] != [_ROOT]:
+    sys.path.insert(0, _ROOT)
+# The development tools outside the packages (benchmarks/fidelity.py, figures.py) are
+# imported by name; appended, so that benchmarks/extraction.py does not hide the package.
+_BENCHMARKS = str(Path(_ROOT) / "benchmarks")
+if _BENCHMARKS not in sys.path:
+    sys.path.append(_BENCHMARKS)
 
 ANCHORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim"
 # The nine maps of patrolling_sim's anchor copy (names needed at collection time).

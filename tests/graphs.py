@@ -40,7 +40,7 @@ def cycle_graph():
 
 
 def drawn(branches, shape: tuple[int, int]) -> np.ndarray:
-    """The skeleton image of ``branches``' routes (extraction.topology.Branch)."""
+    """The skeleton image of ``branches``' routes (extraction.branches.Branch)."""
     image = np.zeros(shape, dtype=bool)
     for b in branches:
         image[b.path[:, 1], b.path[:, 0]] = True

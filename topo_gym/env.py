@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import operator
 import os
@@ -12,12 +13,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from extraction.graph import DIRECTIONS
+from extraction.graph import DIRECTIONS, TopoGraph
 from extraction.yamlio import did_you_mean, finite_number, is_integer, unknown_key
 
 from .layout import N_SLOTS, Layout
-from .maps import resolve
+from .maps import MapSource, resolve
 from .metrics import compute_metrics, metrics_from_sim
+from .render import Renderer, render_ansi, render_rgb
 from .sim import PatrolSim
 from .starts import start_vertices
 
@@ -79,7 +81,8 @@ class TopoPatrolEnv(gym.Env):
     figure of :mod:`topo_gym.metrics` (over [warmup, horizon]).
 
     ## Arguments
-    ``map`` (bundled name, path to a ROS YAML, image, ``.graph`` or ``.json``;
+    ``map`` (bundled name, path to a ROS YAML, image, ``.graph`` or ``.json``, a
+    TopoGraph, or a :class:`~topo_gym.maps.MapSource` resolved once for many envs;
     default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
     ``observation`` ("local"/"global"), ``reward`` ("idleness"/"visit"),
@@ -98,7 +101,7 @@ class TopoPatrolEnv(gym.Env):
 
     def __init__(
         self,
-        map: str | os.PathLike | None = None,  # noqa: A002 - the documented argument name
+        map: str | os.PathLike | TopoGraph | MapSource | None = None,  # noqa: A002 - documented name
         n_agents: int = 1,
         speed: float = 1.0,
         start: str | list[int] = "spread",
@@ -337,7 +340,8 @@ class TopoPatrolEnv(gym.Env):
         sim = self.sim
         if sim.needs_decision():
             return sim.current()
-        return sim._events[0][1] if sim._events else 0
+        nxt = sim.next_arrival()
+        return 0 if nxt is None else nxt
 
     def metrics(self) -> dict[str, float]:
         """Every metric over [warmup, now] (the horizon at an episode's end); the window
@@ -407,13 +411,9 @@ class TopoPatrolEnv(gym.Env):
             gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
             return None
         self._require_started()
-        from .render import render_ansi, render_rgb
-
         if self.render_mode == "ansi":
             return render_ansi(self)
         if self._renderer is None:
-            from .render import Renderer
-
             self._renderer = Renderer(self.layout, self._classes)
         return render_rgb(self, self._renderer)
 
@@ -423,8 +423,6 @@ class TopoPatrolEnv(gym.Env):
 
 def raise_unknown(kwargs: dict) -> None:
     """Unknown keyword arguments: a ValueError with a did-you-mean."""
-    import inspect
-
     params = inspect.signature(TopoPatrolEnv.__init__).parameters
     known = [p for p in params if p not in ("self", "unknown")]
     key = next(iter(kwargs))

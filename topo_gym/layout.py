@@ -7,6 +7,7 @@ never walks the graph.
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -25,7 +26,7 @@ class Layout:
 
     ``slot_neighbor[v][k]`` is the vertex reached through slot k (-1 if none),
     ``slot_weight[v][k]`` the cost in pixel steps as listed on v's side,
-    ``nearest_legal[v][k]`` the legal slot nearest in angle to k (ties clockwise).
+    ``nearest_legal[v][k]`` the legal slot nearest in angle to k (:func:`nearest_free_slot`).
     """
 
     def __init__(self, graph: TopoGraph, name: str = "graph"):
@@ -84,7 +85,8 @@ class Layout:
         self.total_weight = int(sum(e.weight_px for e in graph.edges))
 
     def _rederive(self, graph: TopoGraph, vid: int) -> list[int]:
-        """Slots from the bearings to the neighbours, nearest free octant first come."""
+        """Slots from the bearings to the neighbours, first come: each takes the free slot
+        nearest its bearing (:func:`nearest_free_slot`)."""
         self.rederived.append(vid)
         v = graph.vertices[vid]
         taken: set[int] = set()
@@ -94,8 +96,7 @@ class Layout:
             angle = bearing_angle(w.col - v.col, w.row - v.row)
             if w.col == v.col and w.row == v.row:
                 angle = DIRECTION_INDEX.get(nb.direction, 0) * 45.0
-            order = sorted(range(N_SLOTS), key=lambda k, a=angle: _angle_gap(k * 45.0, a))
-            k = next((k for k in order if k not in taken), None)
+            k = nearest_free_slot(angle, taken)
             if k is None:
                 raise LayoutError(f"{self.name}: vertex {vid} has more than 8 edges")
             taken.add(k)
@@ -104,15 +105,35 @@ class Layout:
 
     @staticmethod
     def _nearest_table(mask: np.ndarray) -> np.ndarray:
-        """(N, 8) legal slot nearest in angle to each slot; ties go clockwise."""
-        k = np.arange(N_SLOTS)
-        # circular distance and a clockwise tie-break: +d before -d
-        diff = (k[None, :] - k[:, None]) % N_SLOTS  # [a, b] = steps clockwise from a to b
-        gap = np.minimum(diff, N_SLOTS - diff) * 2 + (diff > N_SLOTS // 2)  # clockwise wins ties
-        gap[diff == 0] = 0
-        cost = np.where(mask[:, None, :], gap[None, :, :], 10**6)
-        return cost.argmin(axis=2)
+        """(N, 8) legal slot nearest in angle to each slot (:func:`nearest_free_slot`)."""
+        bits = (mask.astype(np.int64) << np.arange(N_SLOTS)).sum(axis=1)
+        return _NEAREST_BY_MASK[bits]
 
 
-def _angle_gap(a: float, b: float) -> float:
-    return abs((a - b + 180.0) % 360.0 - 180.0)
+def nearest_free_slot(angle: float, taken) -> int | None:
+    """The slot nearest in angle to ``angle`` (degrees clockwise from N) not in ``taken``,
+    None if every slot is taken. A tie goes clockwise: to the slot reached by turning
+    clockwise from ``angle`` (the rule extraction's graph builder uses too)."""
+    best, best_key = None, math.inf
+    for k in range(N_SLOTS):
+        if k in taken:
+            continue
+        gap = abs((k * 45.0 - angle + 180.0) % 360.0 - 180.0)
+        clockwise = ((k * 45.0 - angle) % 360.0) < 180.0
+        key = gap - (1e-9 if clockwise else 0.0)
+        if key < best_key:
+            best, best_key = k, key
+    return best
+
+
+def _nearest_by_mask() -> np.ndarray:
+    """(256, 8): for each set of legal slots (bit k = slot k), the legal slot nearest each
+    slot (-1 for the empty set)."""
+    table = np.full((1 << N_SLOTS, N_SLOTS), -1, dtype=np.int64)
+    for bits in range(1, 1 << N_SLOTS):
+        illegal = {k for k in range(N_SLOTS) if not bits >> k & 1}
+        table[bits] = [nearest_free_slot(k * 45.0, illegal) for k in range(N_SLOTS)]
+    return table
+
+
+_NEAREST_BY_MASK = _nearest_by_mask()

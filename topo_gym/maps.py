@@ -26,11 +26,14 @@ class MapSource:
     classes: np.ndarray | None
 
 
-def resolve(map_arg: str | os.PathLike | TopoGraph | None = None) -> MapSource:
+def resolve(map_arg: str | os.PathLike | TopoGraph | MapSource | None = None) -> MapSource:
     """Load ``map_arg``: None (the bundled default), a bundled name, a ROS YAML or image
-    (extracted on the fly), a ``.graph``/``.json`` file, or a TopoGraph."""
+    (extracted on the fly), a ``.graph``/``.json`` file, a TopoGraph, or a MapSource
+    already resolved (returned as it is: resolve a map once, make many envs of it)."""
     if map_arg is None:
         map_arg = DEFAULT_MAP
+    if isinstance(map_arg, MapSource):
+        return map_arg
     if isinstance(map_arg, TopoGraph):
         return MapSource("graph", map_arg, None)
     if not isinstance(map_arg, (str, os.PathLike)):

@@ -28,9 +28,10 @@ from .layout import Layout
 class PatrolSim:
     """State of a patrol on a :class:`Layout`; agents decide one at a time.
 
-    Usage: ``reset(starts)``; then repeatedly ``agent = current()``, read the
-    state, ``depart(agent, slot)``; ``advance()`` moves the clock to the next
-    arrival(s) and returns the integral of the summed idleness over the step.
+    Usage: ``reset(starts)`` (then ``started`` is True); while ``needs_decision()``,
+    ``agent = current()``, read the state, ``depart(agent, slot)``; then ``advance()``
+    moves the clock to the next arrival(s) (``next_event_tick()``, of agent
+    ``next_arrival()``) and returns the integral of the summed idleness over the step.
 
     ``warmup_ticks``: ``integral2_scored``, ``worst_scored``, ``scored_count``
     and the ``interval_*`` counters cover [warmup, now] (``integral2`` and
@@ -110,10 +111,17 @@ class PatrolSim:
         return u
 
     def needs_decision(self) -> bool:
+        """Whether an agent stands at a vertex waiting to decide (``current()``)."""
         return bool(self._deciding)
 
     def next_event_tick(self) -> int:
+        """The tick of the next arrival."""
         return self._events[0][0]
+
+    def next_arrival(self) -> int | None:
+        """The agent that arrives next (lowest id among those arriving at the same tick),
+        None if no agent is on its way."""
+        return self._events[0][1] if self._events else None
 
     def advance(self, until: float | None = None) -> int:
         """Move the clock to the next arrival (or to ``until`` if that comes first).

@@ -9,8 +9,8 @@ import numpy as np
 
 from extraction.yamlio import did_you_mean, is_integer
 
+from .algorithms import farthest_points
 from .layout import Layout
-from .paths import dijkstra
 
 
 def start_vertices(
@@ -62,15 +62,7 @@ def _rng(rng: np.random.Generator | None) -> np.random.Generator:
 
 def spread(layout: Layout, n_agents: int, first: int) -> list[int]:
     """Farthest-point placement by path cost from ``first`` (ties: lowest id)."""
-    chosen = [first]
-    nearest = np.asarray(dijkstra(layout, first), dtype=float)
-    while len(chosen) < n_agents:
-        masked = nearest.copy()
-        masked[chosen] = -1.0
-        nxt = int(np.argmax(masked))
-        chosen.append(nxt)
-        nearest = np.minimum(nearest, dijkstra(layout, nxt))
-    return chosen
+    return farthest_points(layout, first, n_agents)
 
 
 _POSE_LINE = re.compile(r"^\s*([A-Za-z0-9_\-]+)\s*:\s*\[([^\]]*)\]")

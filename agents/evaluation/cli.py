@@ -1,0 +1,151 @@
+"""``topo-eval``: run a grid of maps x team sizes x policies x seeds and write the results."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from extraction.yamlio import finite_number, is_integer, read_mapping, unknown_key
+
+from .grid import DEFAULTS, check_unique, evaluate, map_identity
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):
+        raise ValueError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="topo-eval", description=__doc__)
+    p.add_argument("--config", type=Path, help="suite YAML (defaults block + maps/agents/policies)")
+    p.add_argument(
+        "--maps", nargs="+", help="bundled map names or paths (.graph, .json, .yaml, image)"
+    )
+    p.add_argument("--agents", nargs="+", type=int, help="team sizes")
+    p.add_argument("--policies", nargs="+", help="strategy names, or ppo:PATH for a learned model")
+    p.add_argument("--seeds", type=int, help="run seeds 0..N-1 (start positions and tie-breaks)")
+    p.add_argument("--horizon", type=float, help="simulated seconds per run")
+    p.add_argument("--warmup", type=float, help="seconds excluded from every figure")
+    p.add_argument("--speed", type=float, help="agent speed, m/s")
+    p.add_argument("--workers", type=int, help="processes (default: all cores)")
+    p.add_argument(
+        "--resume", action="store_true", help="keep the rows in OUT/results.csv, run the rest"
+    )
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("-o", "--output", type=Path, required=True, help="output folder")
+    return p
+
+
+GRID_WHAT = {"maps": "map", "agents": "team size", "policies": "policy"}
+SUITE_KEYS = ("maps", "agents", "policies", "seeds", "horizon", "warmup", "speed")
+DEFAULT_KEYS = tuple(DEFAULTS)
+
+
+def _check_suite_value(key: str, value, where: str) -> None:
+    if key in ("maps", "policies"):
+        if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
+            raise ValueError(f"{where}: {key} must be a list of names or paths, got {value!r}")
+    elif key == "agents":
+        if not (isinstance(value, list) and value and all(is_integer(v) and v > 0 for v in value)):
+            raise ValueError(f"{where}: agents must be a list of team sizes >= 1, got {value!r}")
+    elif key == "seeds":
+        if not (is_integer(value) and value > 0):
+            raise ValueError(
+                f"{where}: seeds must be an integer >= 1 (runs seeds 0..N-1), got {value!r}"
+            )
+    elif not finite_number(value):
+        raise ValueError(f"{where}: {key} must be a number, got {value!r}")
+
+
+def load_suite(path: Path) -> dict:
+    """A suite YAML: ``defaults:`` (seeds, horizon, warmup, speed) plus maps/agents/policies.
+
+    Every value is checked (ValueError naming the file and key). Relative map paths
+    are resolved from the YAML's folder.
+    """
+    doc = read_mapping(path)
+    defaults = doc.get("defaults") or {}
+    if not isinstance(defaults, dict):
+        raise ValueError(f"{path}: 'defaults' must be a mapping of key: value, got {defaults!r}")
+    for key in defaults:
+        if key not in DEFAULT_KEYS:
+            raise unknown_key(f"{path}: defaults", key, DEFAULT_KEYS)
+    out = dict(defaults)
+    for key, value in doc.items():
+        if key in ("defaults", "description"):
+            continue
+        if key not in SUITE_KEYS:
+            raise unknown_key(str(path), key, SUITE_KEYS)
+        out[key] = value
+    for key, value in out.items():
+        _check_suite_value(
+            key, value, f"{path}: defaults" if key in defaults and key not in doc else str(path)
+        )
+
+    def beside(m: str) -> str:
+        # a file beside the YAML (or a relative path from it) wins; else a bundled name
+        candidate = (path.parent / m).resolve()
+        return str(candidate) if candidate.is_file() else m
+
+    _check_unique(out, lambda key: f"{path}: {key}", beside)
+    if out.get("maps"):
+        out["maps"] = [beside(m) for m in out["maps"]]
+    return out
+
+
+def _check_unique(grid: dict, where, locate=str) -> None:
+    """Refuse a map, team size or policy given twice (it would be run twice and counted
+    as two samples); ``where(key)`` names the option or the file and key, ``locate``
+    finds a map's file."""
+    for key, what in GRID_WHAT.items():
+        if grid.get(key):
+            same = (lambda m: map_identity(locate(m))) if key == "maps" else None
+            check_unique(where(key), grid[key], what, same)
+
+
+def run(argv: list[str] | None = None) -> str:
+    args = build_parser().parse_args(argv)
+    suite = load_suite(args.config) if args.config else {}
+    _check_unique(vars(args), lambda key: f"--{key}")
+    for key in SUITE_KEYS:
+        value = getattr(args, key)
+        if value is not None:
+            suite[key] = value
+    missing = [k for k in ("maps", "agents", "policies") if not suite.get(k)]
+    if missing:
+        raise ValueError(f"missing --{' --'.join(missing)} (or a --config suite naming them)")
+    rows = evaluate(
+        suite["maps"],
+        suite["agents"],
+        suite["policies"],
+        seeds=int(suite.get("seeds", DEFAULTS["seeds"])),
+        horizon=float(suite.get("horizon", DEFAULTS["horizon"])),
+        warmup=float(suite.get("warmup", DEFAULTS["warmup"])),
+        speed=float(suite.get("speed", DEFAULTS["speed"])),
+        out_dir=args.output,
+        resume=args.resume,
+        workers=args.workers,
+        progress=not args.no_progress,
+        config=suite,
+    )
+    return f"{len(rows)} runs -> {args.output}/results.csv, results.json, results.md"
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        print(run(argv))
+    except KeyboardInterrupt:
+        print(
+            "topo-eval: interrupted; finished rows are in results.csv (use --resume)",
+            file=sys.stderr,
+        )
+        return 130
+    except (ValueError, OSError, ImportError) as exc:
+        print(f"topo-eval: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,371 @@
+"""Training MaskablePPO on TopoPatrol-v0 (``topo-train``, :mod:`agents.training.cli`).
+
+The config is plain YAML (never evaluated): a ``defaults`` block (seed,
+total_timesteps, n_envs, vec_env, checkpoint_every, device, progress_bar), an
+``env`` block (keyword arguments of TopoPatrol-v0) and a ``ppo`` block (keyword
+arguments of sb3-contrib's MaskablePPO; ``policy_kwargs.net_arch`` as a list or
+a dict, ``activation_fn`` by name); see :mod:`agents.training.config`. Every value
+is checked, and one env made, before the run folder is created.
+
+A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
+``tb/`` (TensorBoard logs) and ``model.zip``; ``--resume`` continues from
+model.zip or the newest checkpoint, whichever holds more steps, up to
+``total_timesteps``, with the run's config (only ``RESUMABLE_CHANGES`` may
+differ). A model file that is not a readable SB3 zip (empty, cut short by a
+crash of an older version) is skipped with a warning; with none usable the run
+starts again from 0 steps. Every save is atomic (a temporary file
+``.NAME.PID.tmp`` beside the target, fsync'ed, then renamed onto it); the
+temporaries a killed topo-train leaves are removed by the next one in that
+folder, once their PID is no longer running.
+
+Ctrl-C saves the model so far as a checkpoint. Checkpoints and that save hold
+the policy of the last PPO update (a Ctrl-C during an update: the weights part
+way through it): the steps collected since (the rollout under way, at most
+``n_steps * n_envs``) are counted in the saved step count, and so toward
+``total_timesteps``, but ``--resume`` neither collects nor trains on them again
+(the Ctrl-C message says how many). Each interruption, or crash resumed from a
+checkpoint, thus trains on up to one rollout fewer than ``total_timesteps``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import sys
+import zipfile
+from pathlib import Path
+
+import gymnasium as gym
+import yaml
+
+import topo_gym  # noqa: F401 - registers TopoPatrol-v0
+from extraction.yamlio import read_mapping
+
+from .config import load_config, policy_arguments
+
+__all__ = ["Interrupted", "newest_checkpoint", "resume_point", "saved_steps", "train"]
+
+
+def _make_env(env_kwargs: dict, seed: int):
+    """A thunk making one monitored training env; training reads no visit log, so the env
+    keeps only the O(V) state its metrics need unless the config's env block says
+    otherwise."""
+    env_kwargs = {"keep_log": False, **env_kwargs}
+
+    def thunk():
+        from stable_baselines3.common.monitor import Monitor
+
+        env = Monitor(gym.make("TopoPatrol-v0", **env_kwargs))
+        env.reset(seed=seed)
+        return env
+
+    return thunk
+
+
+# --- atomic saves -------------------------------------------------------------------
+
+#: the files topo-train writes: (folder inside the run folder, name pattern)
+_OUTPUTS = (("", r"model\.zip|config\.yaml"), ("checkpoints", r"model_\d+_steps\.zip"))
+
+
+def _temporary(path: Path) -> Path:
+    """Where ``path`` is written before it is renamed into place: ``.NAME.PID.tmp``."""
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def _save_atomically(path: Path, write) -> None:
+    """``write(file)`` into a temporary file beside ``path``, fsync it, rename it onto
+    ``path``: a reader (or a --resume after kill -9) sees the old file or the new one."""
+    tmp = _temporary(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(tmp, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            raise OSError(f"{path}: cannot write ({exc.strerror or exc})") from None
+        raise
+    try:  # make the rename durable (best effort)
+        fd = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError:
+        pass
+
+
+def _save_model(model, path: Path) -> None:
+    _save_atomically(path, model.save)
+
+
+def _running(pid: int) -> bool:
+    """Whether process ``pid`` exists (one we may not signal counts as running)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):
+        return True
+    return True
+
+
+def _remove_stale_temporaries(run_dir: Path) -> None:
+    """Remove the temporary files of saves by topo-trains that are gone (kill -9, power
+    loss): ``.NAME.PID.tmp`` for a NAME topo-train writes there and a PID not running."""
+    for sub, names in _OUTPUTS:
+        folder = run_dir / sub
+        if not folder.is_dir():
+            continue
+        for p in folder.glob(".*.tmp"):
+            m = re.fullmatch(rf"\.({names})\.(\d+)\.tmp", p.name)
+            if m and int(m.group(2)) > 0 and not _running(int(m.group(2))):
+                try:
+                    p.unlink()
+                except OSError:
+                    pass
+
+
+def _checkpoint_callback(every: int, folder: Path):
+    """A CheckpointCallback (``model_<steps>_steps.zip`` every ``every`` calls) whose saves
+    are atomic; it also keeps ``trained_at``, the step count of the last PPO update."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Checkpoints(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.trained_at = 0
+
+        def _on_training_start(self) -> None:
+            self.trained_at = self.model.num_timesteps
+
+        def _on_rollout_start(self) -> None:  # the previous rollout was just trained on
+            self.trained_at = self.model.num_timesteps
+
+        def _on_step(self) -> bool:
+            if self.n_calls % every == 0:
+                _save_model(self.model, folder / f"model_{self.num_timesteps}_steps.zip")
+            return True
+
+    return Checkpoints()
+
+
+# --- what a run folder holds ----------------------------------------------------------
+
+
+def newest_checkpoint(run_dir: Path) -> Path | None:
+    """The checkpoint with the most steps by its name (whether readable or not)."""
+    found = _checkpoints(run_dir)
+    return found[0] if found else None
+
+
+def _checkpoints(run_dir: Path) -> list[Path]:
+    """``checkpoints/model_<steps>_steps.zip``, the most steps first."""
+    found = []
+    for p in (run_dir / "checkpoints").glob("model_*_steps.zip"):
+        m = re.fullmatch(r"model_(\d+)_steps\.zip", p.name)
+        if m and p.is_file():
+            found.append((int(m.group(1)), p))
+    return [p for _, p in sorted(found, key=lambda sp: -sp[0])]
+
+
+def _model_files(run_dir: Path) -> list[Path]:
+    """Every model file of a run: the checkpoints, the most steps first, then model.zip."""
+    model = run_dir / "model.zip"
+    return _checkpoints(run_dir) + ([model] if model.is_file() else [])
+
+
+def saved_steps(model_zip: Path) -> int:
+    """The ``num_timesteps`` an SB3 model file was saved at (read from its ``data`` entry);
+    ValueError naming what is wrong if it is not a readable SB3 model zip."""
+    try:
+        if model_zip.stat().st_size == 0:
+            raise ValueError("empty file")
+        with zipfile.ZipFile(model_zip) as z:
+            names = set(z.namelist())
+            for entry in ("data", "policy.pth"):
+                if entry not in names:
+                    raise ValueError(f"no '{entry}' entry")
+            damaged = z.testzip()  # reads every entry, checking its CRC
+            if damaged is not None:
+                raise ValueError(f"entry '{damaged}' is damaged")
+            steps = json.loads(z.read("data"))["num_timesteps"]
+    except ValueError:
+        raise
+    except Exception as exc:  # zipfile, zlib, json, key errors of a damaged file
+        raise ValueError(str(exc) or type(exc).__name__) from None
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 0:
+        raise ValueError(f"num_timesteps {steps!r} is not a step count")
+    return steps
+
+
+def resume_point(run_dir: Path, warn=None) -> Path | None:
+    """What ``--resume`` continues from: model.zip or the newest checkpoint, whichever
+    was saved at more steps (a checkpoint is taken mid-rollout, model.zip at the end),
+    among the readable ones; ``warn(message)`` is told of each unreadable one."""
+    best, best_steps = None, -1
+    for p in _model_files(run_dir):
+        try:
+            steps = saved_steps(p)
+        except ValueError as exc:
+            if warn is not None:
+                warn(f"--resume: skipped {p}: not a readable SB3 model ({exc})")
+            continue
+        if steps > best_steps or (steps == best_steps and p.name == "model.zip"):
+            best, best_steps = p, steps
+    return best
+
+
+# defaults a resumed run may change; everything else must match the run's config.yaml
+RESUMABLE_CHANGES = ("total_timesteps", "progress_bar", "checkpoint_every", "device")
+
+
+def _changes(cfg: dict, saved: dict) -> list[str]:
+    """Dotted keys whose values differ between ``cfg`` and the run's ``saved`` config."""
+    out = []
+    for block in ("defaults", "env", "ppo"):
+        new, old = cfg.get(block) or {}, saved.get(block) or {}
+        for key in sorted(new.keys() | old.keys()):
+            if block == "defaults" and key in RESUMABLE_CHANGES:
+                continue
+            if new.get(key) != old.get(key):
+                out.append(f"{block}.{key} ({old.get(key)!r} in the run, {new.get(key)!r} now)")
+    return out
+
+
+def _warn(message: str) -> None:
+    print(f"topo-train: warning: {message}", file=sys.stderr)
+
+
+def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
+    """Train as the config says; returns the path of the saved model."""
+    try:
+        import torch
+        from sb3_contrib import MaskablePPO
+        from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    except ImportError as exc:
+        raise ImportError(f"topo-train needs {exc.name}: pip install 'topopatrol[train]'") from exc
+
+    cfg = load_config(config_path)
+    d = cfg["defaults"]
+    try:  # the env arguments are checked by making one env, before anything else
+        _make_env(cfg["env"], d["seed"])().close()
+    except ValueError as exc:
+        raise ValueError(f"{config_path}: env: {exc}") from None
+    # a run is a model file, readable or not (config.yaml alone: a start cut short)
+    held = _model_files(run_dir)
+    if not resume and held:
+        shown = min(held, key=lambda p: p.name != "model.zip")  # model.zip if there
+        raise ValueError(
+            f"{run_dir} already holds a run ({shown.relative_to(run_dir)}); "
+            "pass --resume or another -o folder"
+        )
+    checkpoint = None
+    if resume:
+        started = (run_dir / "config.yaml").is_file()
+        if not held and not started:
+            raise ValueError(
+                f"--resume: nothing to resume in {run_dir} (no model.zip, no checkpoint)"
+            )
+        if started:
+            changed = _changes(cfg, read_mapping(run_dir / "config.yaml"))
+            if changed:
+                raise ValueError(
+                    f"--resume: {config_path} differs from {run_dir / 'config.yaml'} in "
+                    f"{'; '.join(changed)}; a resumed run may change only "
+                    f"{', '.join(RESUMABLE_CHANGES)} (start another -o folder for the rest)"
+                )
+        checkpoint = resume_point(run_dir, warn=_warn)
+        if checkpoint is None and held:
+            _warn(f"--resume: nothing usable to resume in {run_dir}: starting from 0 steps")
+        elif checkpoint is None:
+            _warn(
+                f"--resume: nothing to resume in {run_dir} yet (no model.zip, no checkpoint): "
+                "starting from 0 steps"
+            )
+    if d["device"].startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"{config_path}: defaults: device {d['device']}: no CUDA device here")
+    torch.set_num_threads(1)
+    vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
+    venv = vec_cls([_make_env(cfg["env"], d["seed"] + i) for i in range(d["n_envs"])])
+    try:
+        return _learn(MaskablePPO, cfg, config_path, run_dir, venv, checkpoint)
+    finally:
+        try:
+            venv.close()
+        except (OSError, EOFError):  # subprocess workers already gone (Ctrl-C reaches them too)
+            pass
+
+
+def _learn(MaskablePPO, cfg: dict, config_path: Path, run_dir: Path, venv, checkpoint) -> Path:
+    d = cfg["defaults"]
+    if checkpoint is not None:
+        try:
+            model = MaskablePPO.load(
+                checkpoint, env=venv, device=d["device"], tensorboard_log=str(run_dir / "tb")
+            )
+        except Exception as exc:  # readable, yet not a model for this env
+            raise ValueError(f"--resume: {checkpoint}: cannot load it ({exc})") from None
+    else:
+        try:
+            model = MaskablePPO(
+                cfg["ppo"]["policy"],
+                venv,
+                seed=d["seed"],
+                device=d["device"],
+                tensorboard_log=str(run_dir / "tb"),
+                verbose=0,
+                **policy_arguments(cfg["ppo"]),
+            )
+        except (TypeError, ValueError) as exc:  # what SB3 refuses (the policy, its kwargs)
+            raise ValueError(f"{config_path}: ppo: {exc}") from None
+    # the run folder is made only once the model exists: a bad config leaves nothing behind
+    run_dir.mkdir(parents=True, exist_ok=True)
+    _remove_stale_temporaries(run_dir)
+    text = yaml.safe_dump(cfg, sort_keys=False)
+    _save_atomically(run_dir / "config.yaml", lambda f: f.write(text.encode("utf-8")))
+    remaining = d["total_timesteps"] - model.num_timesteps
+    out = run_dir / "model.zip"
+    if remaining <= 0:
+        if checkpoint != out:  # never replace a newer model.zip with an older model
+            _save_model(model, out)
+        return out
+    callback = _checkpoint_callback(
+        max(1, d["checkpoint_every"] // d["n_envs"]), run_dir / "checkpoints"
+    )
+    try:
+        model.learn(
+            remaining,
+            callback=callback,
+            reset_num_timesteps=checkpoint is None,
+            progress_bar=bool(d["progress_bar"]),
+            tb_log_name="ppo",
+        )
+    except KeyboardInterrupt:
+        steps = model.num_timesteps
+        kept = run_dir / "checkpoints" / f"model_{steps}_steps.zip"
+        _save_model(model, kept)
+        untrained = steps - callback.trained_at
+        note = (
+            f" (the last {untrained}, collected since the last PPO update, are counted "
+            "but not trained on)"
+            if untrained > 0
+            else ""
+        )
+        raise Interrupted(f"interrupted at {steps} steps{note}; saved {kept}") from None
+    _save_model(model, out)
+    return out
+
+
+class Interrupted(Exception):
+    """Training stopped by Ctrl-C; the model so far was saved as a checkpoint."""

@@ -1,0 +1,336 @@
+"""TopoGraph: the topological graph shared by extraction, the env and the agents.
+
+Contract (docs/design.md, "Graph"):
+
+- vertices ``0..N-1``; each has a pixel position ``(col, row)`` with the
+  image's top-left origin and an ordered neighbour table of
+  ``Neighbor(id, direction, weight_px)``; ``direction`` is one of
+  ``N NE E SE S SW W NW`` (N = up in the image);
+- ``weight_px`` counts pixel steps along the route (>= 1);
+- every edge keeps its pixel path (``None`` for graphs read from a file)
+  and ``length_px`` (1 per straight step, sqrt 2 per diagonal one);
+- the neighbour tables are the source of truth for I/O, so a file read and
+  written back keeps its numbers, oddities included.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from .nx import to_networkx
+
+DIRECTIONS: tuple[str, ...] = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
+DIRECTION_INDEX: dict[str, int] = {d: i for i, d in enumerate(DIRECTIONS)}
+#: a vertex has at most one edge per compass direction
+MAX_DEGREE = len(DIRECTIONS)
+# Unit steps (dcol, drow) of each direction, image frame (row grows downwards).
+DIRECTION_STEPS: tuple[tuple[int, int], ...] = (
+    (0, -1),
+    (1, -1),
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+)
+
+
+def bearing_octant(dcol: float, drow: float) -> int:
+    """Index in DIRECTIONS of the octant containing the image vector (dcol, drow)."""
+    # Clockwise angle from image-up: N = 0, E = 90 degrees.
+    angle = math.degrees(math.atan2(dcol, -drow)) % 360.0
+    return int(math.floor((angle + 22.5) / 45.0)) % 8
+
+
+def bearing_angle(dcol: float, drow: float) -> float:
+    """Clockwise angle in degrees from image-up of the vector (dcol, drow)."""
+    return math.degrees(math.atan2(dcol, -drow)) % 360.0
+
+
+class Neighbor(NamedTuple):
+    """One row of a vertex's neighbour table."""
+
+    id: int
+    direction: str
+    weight_px: int
+
+
+@dataclass
+class Vertex:
+    """A vertex at pixel ``(col, row)`` (top-left origin) with its neighbour table."""
+
+    id: int
+    col: float
+    row: float
+    neighbors: list[Neighbor] = field(default_factory=list)
+
+    @property
+    def degree(self) -> int:
+        return len(self.neighbors)
+
+
+@dataclass
+class Edge:
+    """An undirected edge; ``slot_u``/``slot_v`` index the two neighbour tables."""
+
+    u: int
+    v: int
+    weight_px: int
+    length_px: float
+    slot_u: int
+    slot_v: int
+    path: np.ndarray | None = None  # (k, 2) int (col, row) from u to v
+
+
+@dataclass
+class MapInfo:
+    """Grid map metadata (ROS map YAML): size in px, metres per px, origin in metres."""
+
+    width: int
+    height: int
+    resolution: float
+    origin: tuple[float, float] = (0.0, 0.0)
+    image: str | None = None
+
+    def to_metres(self, col: np.ndarray | float, row: np.ndarray | float):
+        """Map-frame metres of pixel (col, row): y grows upwards from the bottom row."""
+        x = self.origin[0] + np.asarray(col, dtype=float) * self.resolution
+        y = self.origin[1] + (self.height - 1 - np.asarray(row, dtype=float)) * self.resolution
+        return x, y
+
+    def to_pixels(self, x: np.ndarray | float, y: np.ndarray | float):
+        """Inverse of :meth:`to_metres` (floats; round for an index)."""
+        col = (np.asarray(x, dtype=float) - self.origin[0]) / self.resolution
+        row = self.height - 1 - (np.asarray(y, dtype=float) - self.origin[1]) / self.resolution
+        return col, row
+
+
+def pixel_line(a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:
+    """8-connected pixels from ``a`` to ``b`` (both included), max(|dc|, |dr|) steps."""
+    n = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+    if n == 0:
+        return np.array([a], dtype=np.int64)
+    t = np.arange(n + 1) / n
+    cols = np.rint(a[0] + t * (b[0] - a[0])).astype(np.int64)
+    rows = np.rint(a[1] + t * (b[1] - a[1])).astype(np.int64)
+    return np.stack([cols, rows], axis=1)
+
+
+def arc_lengths(path: np.ndarray) -> np.ndarray:
+    """Metric length (px) from the first pixel of an 8-connected path to each of its pixels."""
+    steps = np.abs(np.diff(path, axis=0))
+    return np.r_[0.0, np.cumsum(np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0))]
+
+
+def path_length(path: np.ndarray) -> tuple[int, float]:
+    """(pixel steps, metric length in px) of an 8-connected pixel path."""
+    if len(path) < 2:
+        return 0, 0.0
+    steps = np.abs(np.diff(path.astype(np.int64), axis=0))
+    chebyshev = steps.max(axis=1)
+    diagonal = np.minimum(steps[:, 0], steps[:, 1])
+    straight = chebyshev - diagonal
+    return int(chebyshev.sum()), float(straight.sum() + math.sqrt(2.0) * diagonal.sum())
+
+
+class TopoGraph:
+    """Vertices with neighbour tables, the edges pairing them, and map metadata."""
+
+    def __init__(self, vertices: list[Vertex], edges: list[Edge], map_info: MapInfo):
+        self.vertices = vertices
+        self.edges = edges
+        self.map = map_info
+
+    # ---- sizes and views -------------------------------------------------
+    @property
+    def n_vertices(self) -> int:
+        return len(self.vertices)
+
+    @property
+    def n_edges(self) -> int:
+        return len(self.edges)
+
+    def degrees(self) -> np.ndarray:
+        return np.array([v.degree for v in self.vertices], dtype=np.int64)
+
+    def positions_px(self) -> np.ndarray:
+        """(N, 2) float array of (col, row)."""
+        return np.array([(v.col, v.row) for v in self.vertices], dtype=float).reshape(-1, 2)
+
+    def positions_m(self) -> np.ndarray:
+        """(N, 2) float array of map-frame (x, y) in metres."""
+        pos = self.positions_px()
+        x, y = self.map.to_metres(pos[:, 0], pos[:, 1])
+        return np.stack([x, y], axis=1).reshape(-1, 2)
+
+    def total_weight_px(self) -> int:
+        return int(sum(e.weight_px for e in self.edges))
+
+    def total_length_m(self) -> float:
+        return float(sum(e.length_px for e in self.edges)) * self.map.resolution
+
+    def n_components(self) -> int:
+        parent = list(range(self.n_vertices))
+
+        def find(a: int) -> int:
+            while parent[a] != a:
+                parent[a] = parent[parent[a]]
+                a = parent[a]
+            return a
+
+        for e in self.edges:
+            ra, rb = find(e.u), find(e.v)
+            if ra != rb:
+                parent[ra] = rb
+        return len({find(i) for i in range(self.n_vertices)})
+
+    def to_networkx(self):
+        """A ``networkx.MultiGraph`` with ``pos``/``xy`` node and ``weight``/``length`` edge data."""
+        return to_networkx(self)
+
+    # ---- checks -----------------------------------------------------------
+    def problems(self) -> list[str]:
+        """Violations of the extractor's invariants (empty for a clean graph).
+
+        Files read from disk may legitimately break some of these (patrolling_sim's
+        move_base_arena lists a direction twice); the extractor never does.
+        """
+        out: list[str] = []
+        n = self.n_vertices
+        for v in self.vertices:
+            dirs = [nb.direction for nb in v.neighbors]
+            if len(set(dirs)) != len(dirs):
+                out.append(f"vertex {v.id}: a direction is listed twice {dirs}")
+            if v.degree > MAX_DEGREE:
+                out.append(f"vertex {v.id}: degree {v.degree} > {MAX_DEGREE}")
+            for nb in v.neighbors:
+                if not 0 <= nb.id < n:
+                    out.append(f"vertex {v.id}: neighbour {nb.id} out of range")
+                elif nb.id == v.id:
+                    out.append(f"vertex {v.id}: self-loop")
+                if nb.weight_px < 1:
+                    out.append(f"vertex {v.id}: weight {nb.weight_px} < 1")
+        for e in self.edges:
+            a = self.vertices[e.u].neighbors[e.slot_u]
+            b = self.vertices[e.v].neighbors[e.slot_v]
+            if a.id != e.v or b.id != e.u:
+                out.append(f"edge {e.u}-{e.v}: neighbour tables do not point at each other")
+            if a.weight_px != b.weight_px:
+                out.append(f"edge {e.u}-{e.v}: weight {a.weight_px} != {b.weight_px}")
+        slots = sum(v.degree for v in self.vertices)
+        if slots != 2 * len(self.edges):
+            out.append(f"{slots} neighbour slots for {len(self.edges)} edges")
+        return out
+
+
+def build_graph(
+    positions: list[tuple[int, int]],
+    edge_list: list[tuple[int, int, np.ndarray]],
+    map_info: MapInfo,
+    direction_lookahead: int = 5,
+) -> TopoGraph:
+    """Assemble a TopoGraph from vertex pixels and edge paths (u, v, path u->v).
+
+    Directions come from the bearing to the path pixel ``direction_lookahead``
+    steps out; a direction already taken at a vertex yields the nearest free
+    octant (ties clockwise). Vertices must have at most 8 edges.
+    """
+    vertices = [Vertex(i, float(c), float(r)) for i, (c, r) in enumerate(positions)]
+    # (bearing, edge index, end) per vertex, in edge order: directions are handed
+    # out first come, first served, so the result depends only on the input order
+    pending: list[list[tuple[float, int, int]]] = [[] for _ in positions]
+    edges: list[Edge] = []
+    for k, (u, v, path) in enumerate(edge_list):
+        u, v = int(u), int(v)
+        steps, length = path_length(path)
+        edges.append(Edge(u, v, max(1, steps), length, -1, -1, path))
+        for end, vid in ((0, u), (1, v)):
+            p = path if end == 0 else path[::-1]
+            j = min(direction_lookahead, len(p) - 1)
+            origin = np.asarray(positions[vid], dtype=float)
+            dcol, drow = (p[j] - origin) if j > 0 else (0.0, 0.0)
+            if dcol == 0 and drow == 0:
+                # Degenerate (vertex on its own route pixel): use the far end.
+                far = positions[v] if end == 0 else positions[u]
+                dcol, drow = far[0] - origin[0], far[1] - origin[1]
+            pending[vid].append((bearing_angle(dcol, drow), k, end))
+    for vid, items in enumerate(pending):
+        if len(items) > MAX_DEGREE:
+            raise ValueError(
+                f"vertex {vid} has {len(items)} edges; at most {MAX_DEGREE} fit the compass"
+            )
+        taken: set[int] = set()
+        for angle, k, end in items:
+            octant = _free_octant(angle, taken)
+            taken.add(octant)
+            e = edges[k]
+            other = e.v if end == 0 else e.u
+            vertices[vid].neighbors.append(Neighbor(other, DIRECTIONS[octant], e.weight_px))
+            if end == 0:
+                e.slot_u = len(vertices[vid].neighbors) - 1
+            else:
+                e.slot_v = len(vertices[vid].neighbors) - 1
+    return TopoGraph(vertices, edges, map_info)
+
+
+def _free_octant(angle: float, taken: set[int]) -> int:
+    """Octant nearest in angle to ``angle`` that is not in ``taken`` (ties clockwise)."""
+    best, best_gap = -1, 1e9
+    for o in range(8):
+        if o in taken:
+            continue
+        gap = abs((o * 45.0 - angle + 180.0) % 360.0 - 180.0)
+        # ties: prefer the clockwise one (larger angle modulo wrap)
+        clockwise = ((o * 45.0 - angle) % 360.0) < 180.0
+        key = gap - (1e-9 if clockwise else 0.0)
+        if key < best_gap:
+            best, best_gap = o, key
+    return best
+
+
+def pair_slots(vertices: list[Vertex]) -> list[Edge]:
+    """Pair neighbour-table slots into edges (for graphs read from files).
+
+    Slot i of u (pointing at v) pairs with an unpaired slot of v pointing at u:
+    among several (parallel edges), the first with the same cost and the opposite
+    direction, else the same cost, else the opposite direction, else the first.
+    Raises ValueError for a slot with no partner (a dangling neighbour) or one
+    pointing at its own vertex (a self-loop).
+    """
+    used: list[set[int]] = [set() for _ in vertices]
+    edges: list[Edge] = []
+    for u in vertices:
+        for i, nb in enumerate(u.neighbors):
+            if nb.id == u.id:
+                raise ValueError(
+                    f"vertex {u.id}: neighbour {nb.id} ({nb.direction}) is the vertex itself "
+                    "(a self-loop; give the loop a vertex of its own)"
+                )
+            if i in used[u.id]:
+                continue
+            v = vertices[nb.id]
+            opposite = DIRECTIONS[(DIRECTIONS.index(nb.direction) + 4) % 8]
+            candidates = [
+                j for j, back in enumerate(v.neighbors) if back.id == u.id and j not in used[v.id]
+            ]
+            if not candidates:
+                raise ValueError(
+                    f"vertex {u.id}: neighbour {nb.id} ({nb.direction}) does not list "
+                    f"{u.id} back (dangling neighbour)"
+                )
+
+            def preference(j: int, v: Vertex = v, nb: Neighbor = nb, opposite: str = opposite):
+                back = v.neighbors[j]
+                return (back.weight_px != nb.weight_px, back.direction != opposite)
+
+            partner = min(candidates, key=preference)
+            used[u.id].add(i)
+            used[v.id].add(partner)
+            # Files carry no route: its length is taken as the listed cost.
+            edges.append(Edge(u.id, v.id, nb.weight_px, float(nb.weight_px), i, partner, None))
+    return edges

@@ -1,0 +1,88 @@
+"""Distance-ordered homotopic thinning (numba), and the ring code the kernels share.
+
+The thinning is inherently sequential (each removal changes its neighbours'
+simplicity), so it is a compiled loop over a priority order rather than a
+whole-frame vectorised pass; see benchmarks/extraction.py for the figures.
+All arrays are padded by one background pixel so neighbour access needs no
+bounds checks. Images are uint8 0/1, row-major, flattened index = r * w + c.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+from numba import njit
+
+from .tables import DCOLS, DROWS, POPCOUNT, SIMPLE
+
+#: the priority order is a stable radix sort on a 16-bit key: priorities (clearances, px)
+#: are told apart to 1/16 px, up to 65535 / 16 = 4096 px, in linear time
+PRIORITY_STEPS_PER_PX = 16.0
+MAX_PRIORITY_KEY = 65535
+
+
+@njit(cache=True)
+def ring_code(img, r, c, drows, dcols):
+    """Neighbourhood code of pixel (r, c): bit k set when its neighbour k is set."""
+    code = 0
+    for k in range(8):
+        if img[r + drows[k], c + dcols[k]]:
+            code |= 1 << k
+    return code
+
+
+@njit(cache=True)
+def _thin(img, order, priority, protect, simple, popcount, drows, dcols):
+    h, w = img.shape
+    done = np.zeros(h * w, dtype=np.uint8)
+    queued = np.zeros(h * w, dtype=np.uint8)
+    heap = [(np.float32(0.0), np.int64(0))]
+    heap.pop()
+    i = 0
+    n = order.shape[0]
+    removed = 0
+    while i < n or len(heap) > 0:
+        if len(heap) > 0 and (i >= n or heap[0][0] <= priority[order[i]]):
+            p = heapq.heappop(heap)[1]
+            queued[p] = 0
+        else:
+            p = order[i]
+            i += 1
+        done[p] = 1
+        r = p // w
+        c = p - r * w
+        if img[r, c] == 0 or protect[r, c]:
+            continue
+        code = ring_code(img, r, c, drows, dcols)
+        if popcount[code] < 2 or simple[code] == 0:
+            continue
+        img[r, c] = 0
+        removed += 1
+        for k in range(8):
+            rr = r + drows[k]
+            cc = c + dcols[k]
+            q = rr * w + cc
+            if img[rr, cc] and done[q] and not queued[q] and not protect[rr, cc]:
+                queued[q] = 1
+                heapq.heappush(heap, (priority[q], np.int64(q)))
+    return removed
+
+
+def thin_ordered(mask: np.ndarray, priority: np.ndarray, protect: np.ndarray | None = None):
+    """Homotopic thinning of a padded mask, removing simple points in priority order.
+
+    A pixel is removed when it is a simple point with at least two foreground
+    neighbours (end points stay) and is not protected; when a pixel goes, its
+    already visited neighbours are queued again at their own priority
+    (Pudney's distance-ordered homotopic thinning). Returns the thinned uint8
+    image (a new array) and the number of pixels removed.
+    """
+    img = mask.astype(np.uint8).copy()
+    flat = priority.ravel()
+    fg = np.flatnonzero(img.ravel())
+    key = np.minimum(flat[fg] * PRIORITY_STEPS_PER_PX, MAX_PRIORITY_KEY).astype(np.uint16)
+    order = fg[np.argsort(key, kind="stable")].astype(np.int64)
+    prot = np.zeros_like(img) if protect is None else protect.astype(np.uint8)
+    removed = _thin(img, order, flat.astype(np.float32), prot, SIMPLE, POPCOUNT, DROWS, DCOLS)
+    return img, removed

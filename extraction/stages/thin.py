@@ -1,0 +1,124 @@
+"""Stage ``thin``: the region thinned to a skeleton, distance-ordered with medial
+anchors (``thinning: ordered``) or by EVG-THIN's Zhang-Suen sub-steps."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ExtractionError
+from ..kernels import ZHANG_SUEN, neighbour_codes, thin_ordered
+from ..params import ThinParams
+from ..state import Region, State
+
+#: with max_distance S, pixels at S + this (px) or farther from obstacles are cut out:
+#: the band kept, S to S + 1.5, is wider than a diagonal step (sqrt 2), so the skeleton
+#: following the walls at S stays 8-connected
+OPEN_AREA_MARGIN_PX = 1.5
+
+
+def run(state: State) -> None:
+    """Sets ``thinned`` (padded uint8 skeleton of the region's crop) and the image
+    ``thinned``; ExtractionError if max_distance leaves no skeleton."""
+    p = state.params.thin
+    if p.method == "zhang-suen":
+        skeleton = thin_zhang_suen(state.region, state.dist, p.max_distance)
+    else:
+        skeleton = thin(
+            state.region, state.dist, p.max_distance, p.anchor_clearance, p.anchor_gradient
+        )
+    if not skeleton.any():
+        raise ExtractionError(
+            f"{state.name}: no skeleton left: max_distance={p.max_distance} cuts out every "
+            f"free cell (none lies within max_distance + {OPEN_AREA_MARGIN_PX:g} px of an "
+            "obstacle)"
+        )
+    state.thinned = skeleton
+    state.images["thinned"] = state.region.uncrop(skeleton, state.free.shape)
+
+
+def ridge_anchors(dist: np.ndarray, min_clearance: float, max_gradient: float) -> np.ndarray:
+    """Medial-axis pixels of a distance map: the ends a skeleton must reach.
+
+    A pixel is a ridge pixel if its clearance is a maximum across some direction
+    (strictly above the pixel behind, at least the pixel ahead: one pixel wide
+    on flat two-pixel ridges) and the central-difference gradient of the
+    clearance is at most ``max_gradient`` (1 on a slope, ~0 between parallel
+    walls, 0.71 on the bisector of a right-angle corner), so that shallow wall
+    kinks do not sprout branches. Clearance must be >= ``min_clearance``.
+    """
+    d = np.pad(dist.astype(np.float32), 1, mode="edge")
+    h, w = dist.shape
+
+    def at(dr: int, dc: int) -> np.ndarray:
+        return d[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+
+    centre = at(0, 0)
+    ridge = np.zeros((h, w), dtype=bool)
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        ridge |= (centre > at(-dr, -dc)) & (centre >= at(dr, dc))
+    gx = (at(0, 1) - at(0, -1)) * 0.5
+    gy = (at(1, 0) - at(-1, 0)) * 0.5
+    return ridge & (gx * gx + gy * gy <= max_gradient * max_gradient) & (centre >= min_clearance)
+
+
+def thin(
+    region: Region,
+    dist: np.ndarray,
+    max_distance: float | None = None,
+    anchor_clearance: float = ThinParams.anchor_clearance,
+    anchor_gradient: float = ThinParams.anchor_gradient,
+) -> np.ndarray:
+    """Distance-ordered homotopic thinning of a region; returns the padded uint8 skeleton.
+
+    Medial-axis anchors (:func:`ridge_anchors`) are never removed, so branches
+    reach room corners and dead ends as a medial axis does. With
+    ``max_distance`` S, pixels farther than S + 1.5 px from obstacles are cut out
+    (open areas become holes; ``OPEN_AREA_MARGIN_PX``) and pixels at distance >= S
+    are kept, so the skeleton follows the walls at distance S there (EVG-THIN's
+    behaviour).
+    """
+    crop = region.crop(dist)
+    mask = region.mask
+    protect = mask & ridge_anchors(crop, anchor_clearance, anchor_gradient)
+    if max_distance is not None and np.isfinite(max_distance):
+        mask = mask & (crop < max_distance + OPEN_AREA_MARGIN_PX)
+        protect = (protect & mask) | (mask & (crop >= max_distance))
+    skeleton, _ = thin_ordered(mask, crop, protect)
+    # Anchors did their job (branches reach them); drop the ones left redundant.
+    skeleton, _ = thin_ordered(skeleton, crop, None)
+    return skeleton
+
+
+def thin_zhang_suen(
+    region: Region, dist: np.ndarray, max_distance: float | None = None
+) -> np.ndarray:
+    """EVG-THIN's thinning: Zhang-Suen sub-steps (table driven) until nothing changes.
+
+    Cells with clearance >= ``max_distance`` are kept, and at the end only cells
+    4-adjacent to a removed or obstacle cell stay (EVG-THIN's final pass). Slower
+    than :func:`thin` (one whole-crop pass per sub-step), kept for comparison
+    with EVG-THIN's output. Returns the padded uint8 skeleton.
+    """
+    crop = region.crop(dist)
+    img = region.mask.copy()
+    keep = np.zeros_like(img) if max_distance is None else img & (crop >= max_distance)
+    changed = True
+    while changed:
+        changed = False
+        for step in (0, 1):
+            remove = img & ZHANG_SUEN[step][neighbour_codes(img)] & ~keep
+            if remove.any():
+                img &= ~remove
+                changed = True
+    if max_distance is not None:
+        burned = ~img
+        touches = np.zeros_like(img)
+        touches[1:, :] |= burned[:-1, :]
+        touches[:-1, :] |= burned[1:, :]
+        touches[:, 1:] |= burned[:, :-1]
+        touches[:, :-1] |= burned[:, 1:]
+        img &= touches
+    # Zhang-Suen can leave pixels that are simple and not end points (3-neighbour
+    # corners): one ordered pass makes the skeleton minimal, as ``thin`` does
+    minimal, _ = thin_ordered(img, crop, None)
+    return minimal
