@@ -48,7 +48,10 @@ bench: $(VENV)/.dev
 	$(BIN)/python benchmarks/env.py
 	$(BIN)/python benchmarks/agents.py
 
-ANCHORS ?= ../shared/anchors/patrolling_sim
+# The data root (patrolling_sim's anchors, the dev maps; docs/data.md): TOPOPATROL_DATA,
+# else the folder shared beside the checkout
+DATA := $(if $(TOPOPATROL_DATA),$(TOPOPATROL_DATA),$(abspath $(CURDIR)/../shared))
+ANCHORS ?= $(DATA)/anchors/patrolling_sim
 SUITE_MAPS := grid example cumberland 1r5 broughton DIAG_labs DIAG_floor1
 
 # Our own graphs of patrolling_sim's maps (for configs/eval/extracted.yaml)

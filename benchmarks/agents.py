@@ -4,7 +4,7 @@ x one simulated hour, on all cores. Target (issue 4): <= 10 minutes on this 2-co
 Prints the wall time and simulated seconds per wall second (the reference is
 the wall clock itself: the figure is a budget, not a ratio).
 
-    python benchmarks/agents.py [--anchors ../shared/anchors/patrolling_sim] [--workers 2]
+    python benchmarks/agents.py [--anchors DATA_ROOT/anchors/patrolling_sim] [--workers 2]
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from agents import evaluate  # noqa: E402
+from topo_base.data import anchors_dir  # noqa: E402
 
 MAPS = ("grid", "example", "cumberland", "1r5", "broughton", "DIAG_labs", "DIAG_floor1")
 POLICIES = ("RAND", "CR", "HCR", "HPCC", "CGG", "MSP", "GBS", "SEBS", "CBLS", "DTAG", "TSP")
@@ -26,7 +27,7 @@ POLICIES = ("RAND", "CR", "HCR", "HPCC", "CGG", "MSP", "GBS", "SEBS", "CBLS", "D
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--anchors", type=Path, default=ROOT.parent / "shared/anchors/patrolling_sim")
+    ap.add_argument("--anchors", type=Path, default=anchors_dir(must_exist=False))
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--horizon", type=float, default=3600.0)
     ap.add_argument("--policies", nargs="+", default=list(POLICIES))

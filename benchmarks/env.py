@@ -6,7 +6,7 @@ steps/s of a 50-vertex one (step cost does not grow with the graph). Only
 ``step()`` is timed, for every env alike (CartPole included): a reset's set-up
 (start placement, per-vertex tables) is per episode, not per step.
 
-    python benchmarks/env.py [--steps 50000] [--anchors ../shared/anchors/patrolling_sim]
+    python benchmarks/env.py [--steps 50000] [--anchors DATA_ROOT/anchors/patrolling_sim]
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ sys.path.insert(0, str(ROOT))
 import topo_gym  # noqa: E402,F401
 from extraction import save_graph  # noqa: E402
 from extraction.graph import MapInfo, build_graph  # noqa: E402
+from topo_base.data import anchors_dir  # noqa: E402
 
 
 def steps_per_second(env, steps: int, masked: bool) -> float:
@@ -66,7 +67,7 @@ def grid_graph(side: int):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--steps", type=int, default=50_000)
-    ap.add_argument("--anchors", type=Path, default=ROOT.parent / "shared/anchors/patrolling_sim")
+    ap.add_argument("--anchors", type=Path, default=anchors_dir(must_exist=False))
     args = ap.parse_args()
     broughton = args.anchors / "maps/broughton/broughton.graph"
     cart = steps_per_second(gym.make("CartPole-v1"), args.steps, masked=False)

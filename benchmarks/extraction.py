@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 from skimage.morphology import skeletonize  # noqa: E402
 
 from extraction import extract  # noqa: E402
+from topo_base.data import anchors_dir  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = [
@@ -56,7 +57,7 @@ def median_time(fn, repeat: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=7)
-    ap.add_argument("--anchors", type=Path, default=ROOT.parent / "shared/anchors/patrolling_sim")
+    ap.add_argument("--anchors", type=Path, default=anchors_dir(must_exist=False))
     args = ap.parse_args()
     rows = []
     for name in MAPS:

@@ -33,12 +33,13 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != HERE]
 sys.path.insert(0, str(ROOT))
 
 from extraction import extract, load_graph  # noqa: E402
-from extraction.yamlio import read_mapping  # noqa: E402
+from topo_base.config import read_mapping  # noqa: E402
+from topo_base.data import anchors_dir  # noqa: E402
 
 sys.path.append(str(HERE))
 from fidelity import compare  # noqa: E402
 
-ANCHORS = ROOT.parent / "shared" / "anchors" / "patrolling_sim" / "maps"
+ANCHORS = anchors_dir(must_exist=False) / "maps"
 CONFIGS = ROOT / "configs" / "maps"
 METHOD_MAPS = ["example", "cumberland"]
 CLASS_KEYS = ("negate", "occupied_thresh", "free_thresh", "min_unknown", "max_unknown")

@@ -61,12 +61,14 @@ def measure(kind: str, arg: str, config: str) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--anchors", type=Path, default=ROOT.parent / "shared/anchors/patrolling_sim")
-    ap.add_argument("--side", type=int, default=4000, help="synthetic map side (px)")
-    args = ap.parse_args()
     sys.path.insert(0, str(ROOT))
     from extraction.load import MAX_PIXELS
+    from topo_base.data import anchors_dir
+
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--anchors", type=Path, default=anchors_dir(must_exist=False))
+    ap.add_argument("--side", type=int, default=4000, help="synthetic map side (px)")
+    args = ap.parse_args()
 
     cases = [
         (

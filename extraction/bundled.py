@@ -6,10 +6,11 @@ import argparse
 import os
 from pathlib import Path
 
+from topo_base.config import did_you_mean
+
 from .graph import save_graph
 from .pipeline import extract
 from .render import overlay, write_png
-from .yamlio import did_you_mean
 
 MAPS_DIR = Path(__file__).resolve().parent / "maps"
 DEFAULT_MAP = "office"

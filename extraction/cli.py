@@ -11,7 +11,8 @@ from pathlib import Path
 
 import yaml
 
-from .paths import is_link_loop
+from topo_base.cli import Parser
+from topo_base.paths import is_link_loop
 
 
 def _parse_set(items: list[str]) -> dict:
@@ -36,15 +37,8 @@ def _parse_set(items: list[str]) -> dict:
     return out
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse that raises instead of printing usage, so errors stay one line."""
-
-    def error(self, message: str):
-        raise ValueError(message)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(
+    p = Parser(
         prog="topo-extract",
         description="Extract the topological graph of a ROS grid map (YAML + image, or a bare "
         "image) and write it in patrolling_sim's .graph format.",
@@ -67,7 +61,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(argv: list[str] | None = None) -> str:
     """Run the command; returns its one-line summary. Raises ValueError on bad input."""
-    from .atomic import atomic_write_many
+    from topo_base.atomic import atomic_write_many
+
     from .bundled import resolve_map
     from .graph import SUPPORTED_SUFFIXES, graph_text
     from .params import make_params

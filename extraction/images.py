@@ -20,8 +20,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from topo_base.paths import path_problem
+
 from .errors import MapLoadError
-from .paths import path_problem
 
 # Refuse maps that would not fit the documented memory bound (see docs/extraction.md):
 # benchmarks/memory.py measures 30-38 bytes per pixel at the peak, 3.5-3.8 GB here.

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
+from topo_base.config import finite_number, finite_xy, is_integer, read_mapping
+from topo_base.paths import is_link_loop
+
 from .errors import MapLoadError
 from .graph import MapInfo
 from .images import IMAGE_SUFFIXES, MAX_PIXELS, read_image
-from .paths import is_link_loop
-from .yamlio import finite_number, finite_xy, is_integer, read_mapping
 
 #: the cell classes (uint8) of a GridMap; not grey levels (those are in .floorplan)
 FREE, UNKNOWN, OCCUPIED = 0, 1, 2

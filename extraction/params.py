@@ -14,9 +14,10 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field, fields, is_dataclass, replace
 
+from topo_base.config import did_you_mean, read_mapping
+
 from .kernels.clusters import MAX_ROUNDS as CLUSTER_ROUNDS
 from .params_check import check
-from .yamlio import did_you_mean, read_mapping
 
 
 @dataclass

@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .yamlio import finite_xy, is_integer, is_number
+from topo_base.config import finite_xy, is_integer, is_number
 
 KEEP_CHOICES = ("largest", "all", "robot")
 THINNING_CHOICES = ("ordered", "zhang-suen")

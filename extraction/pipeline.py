@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from topo_base.config import did_you_mean
+
 from .errors import ExtractionError
 from .graph import TopoGraph
 from .load import GridMap
@@ -38,7 +40,6 @@ from .stages import (
 )
 from .stages import graph as graph_stage
 from .state import State
-from .yamlio import did_you_mean
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ import os
 import cv2
 import numpy as np
 
-from .atomic import atomic_write_bytes
+from topo_base.atomic import atomic_write_bytes
+
 from .graph import TopoGraph
 from .load import FREE, OCCUPIED
 

@@ -8,7 +8,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .atomic import atomic_write_bytes
+from topo_base.atomic import atomic_write_bytes
+
 from .load import DEFAULT_FREE_THRESH, DEFAULT_OCCUPIED_THRESH
 
 
@@ -22,7 +23,7 @@ def write_ros_map(
     """Write ``name.pgm`` (binary P5) and ``name.yaml`` (ROS map_server) atomically.
 
     Each file goes to a temporary file in ``directory`` first and is then moved
-    into place with ``os.replace`` (``extraction.atomic``), so a reader never
+    into place with ``os.replace`` (``topo_base.atomic``), so a reader never
     sees half a map; the image is written before the YAML that names it.
     Returns the YAML path.
     """

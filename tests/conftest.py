@@ -19,7 +19,10 @@ _BENCHMARKS = str(Path(_ROOT) / "benchmarks")
 if _BENCHMARKS not in sys.path:
     sys.path.append(_BENCHMARKS)
 
-ANCHORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "anchors" / "patrolling_sim"
+from topo_base.data import ENV_VAR, anchors_dir  # noqa: E402 - needs the root on sys.path
+
+# patrolling_sim's data, under the data root (TOPOPATROL_DATA; docs/data.md)
+ANCHORS_DIR = anchors_dir(must_exist=False)
 # The nine maps of patrolling_sim's anchor copy (names needed at collection time).
 ANCHOR_MAP_NAMES = (
     "1r5",
@@ -49,7 +52,7 @@ needs_anchors = pytest.mark.skipif(
 def anchors_dir() -> Path:
     """patrolling_sim's anchor copy (maps/, MSP/, params/); skips when it is missing."""
     if not (ANCHORS_DIR / "maps").is_dir():
-        pytest.skip(f"patrolling_sim anchors not found at {ANCHORS_DIR}")
+        pytest.skip(f"patrolling_sim anchors not found at {ANCHORS_DIR} (set {ENV_VAR})")
     return ANCHORS_DIR
 
 

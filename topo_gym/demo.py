@@ -19,7 +19,7 @@ import gymnasium as gym
 import numpy as np
 
 import topo_gym  # noqa: F401  (registers the env)
-from extraction.atomic import atomic_write_bytes, atomic_write_text
+from topo_base.atomic import atomic_write_bytes, atomic_write_text
 
 
 def greedy_action(obs: dict, mask: np.ndarray) -> int:

@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from extraction.graph import DIRECTIONS, TopoGraph
-from extraction.yamlio import did_you_mean, finite_number, is_integer, unknown_key
+from topo_base.config import did_you_mean, finite_number, is_integer, unknown_key
 
 from .layout import N_SLOTS, Layout
 from .maps import MapSource, resolve

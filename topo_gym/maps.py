@@ -11,7 +11,7 @@ import numpy as np
 from extraction import TopoGraph, extract, load_graph
 from extraction.bundled import DEFAULT_MAP, bundled_graph, bundled_map, bundled_names
 from extraction.load import IMAGE_SUFFIXES, load_map
-from extraction.yamlio import did_you_mean
+from topo_base.config import did_you_mean
 
 GRAPH_SUFFIXES = (".graph", ".json")
 MAP_SUFFIXES = (".yaml", ".yml", *IMAGE_SUFFIXES)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from extraction.yamlio import did_you_mean, is_integer
+from topo_base.config import did_you_mean, is_integer
 
 from .algorithms import farthest_points
 from .layout import Layout

@@ -6,18 +6,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from extraction.yamlio import finite_number, is_integer, read_mapping, unknown_key
+from topo_base import data
+from topo_base.cli import Parser, run_main
+from topo_base.config import finite_number, is_integer, read_mapping, unknown_key
 
 from .grid import DEFAULTS, check_unique, evaluate, map_identity
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):
-        raise ValueError(message)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="topo-eval", description=__doc__)
+    p = Parser(prog="topo-eval", description=__doc__)
     p.add_argument("--config", type=Path, help="suite YAML (defaults block + maps/agents/policies)")
     p.add_argument(
         "--maps", nargs="+", help="bundled map names or paths (.graph, .json, .yaml, image)"
@@ -62,7 +59,8 @@ def load_suite(path: Path) -> dict:
     """A suite YAML: ``defaults:`` (seeds, horizon, warmup, speed) plus maps/agents/policies.
 
     Every value is checked (ValueError naming the file and key). Relative map paths
-    are resolved from the YAML's folder.
+    are resolved from the YAML's folder; a map path starting with ``data:`` is read
+    under the data root (:mod:`topo_base.data`).
     """
     doc = read_mapping(path)
     defaults = doc.get("defaults") or {}
@@ -84,6 +82,8 @@ def load_suite(path: Path) -> dict:
         )
 
     def beside(m: str) -> str:
+        if m.startswith(data.PREFIX):
+            return data.expand(m)
         # a file beside the YAML (or a relative path from it) wins; else a bundled name
         candidate = (path.parent / m).resolve()
         return str(candidate) if candidate.is_file() else m
@@ -133,18 +133,12 @@ def run(argv: list[str] | None = None) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    try:
-        print(run(argv))
-    except KeyboardInterrupt:
-        print(
-            "topo-eval: interrupted; finished rows are in results.csv (use --resume)",
-            file=sys.stderr,
-        )
-        return 130
-    except (ValueError, OSError, ImportError) as exc:
-        print(f"topo-eval: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return run_main(
+        "topo-eval",
+        lambda: run(argv),
+        errors=(ValueError, OSError, ImportError),
+        interrupted="interrupted; finished rows are in results.csv (use --resume)",
+    )
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ from tqdm import tqdm
 
 from agents.strategies import POLICIES, Policy, make_policy
 from extraction.bundled import MAPS_DIR, bundled_names
-from extraction.yamlio import is_integer
+from topo_base.config import is_integer
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource, resolve
 

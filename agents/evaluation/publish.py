@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from extraction.atomic import atomic_write_text
+from topo_base.atomic import atomic_write_text
 
 COORDINATED = ("SEBS", "CBLS", "DTAG", "MSP", "TSP")
 REACTIVE = ("RAND", "CR", "HCR", "HPCC")

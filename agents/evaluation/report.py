@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from extraction.atomic import atomic_write_text
+from topo_base.atomic import atomic_write_text
 from topo_gym.layout import Layout
 from topo_gym.maps import MapSource
 

@@ -16,7 +16,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from extraction.atomic import atomic_write_bytes
+from topo_base.atomic import atomic_write_bytes
 from topo_gym.metrics import METRIC_NAMES
 
 CSV_COLUMNS = (

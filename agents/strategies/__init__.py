@@ -7,7 +7,7 @@ stated in ``docs/agents.md`` ("Strategies") and in its module's docstring.
 
 from __future__ import annotations
 
-from extraction.yamlio import did_you_mean
+from topo_base.config import did_you_mean
 
 from .base import Policy, run_episode
 from .bayesian import ConcurrentBayesianLearning, GreedyBayesian, StateExchangeBayesian

@@ -16,7 +16,7 @@ import inspect
 import re
 from pathlib import Path
 
-from extraction.yamlio import finite_number, is_integer, read_mapping, unknown_key
+from topo_base.config import finite_number, is_integer, read_mapping, unknown_key
 
 DEFAULTS = {
     "seed": 0,

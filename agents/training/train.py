@@ -13,10 +13,11 @@ model.zip or the newest checkpoint, whichever holds more steps, up to
 ``total_timesteps``, with the run's config (only ``RESUMABLE_CHANGES`` may
 differ). A model file that is not a readable SB3 zip (empty, cut short by a
 crash of an older version) is skipped with a warning; with none usable the run
-starts again from 0 steps. Every save is atomic (a temporary file
-``.NAME.PID.tmp`` beside the target, fsync'ed, then renamed onto it); the
-temporaries a killed topo-train leaves are removed by the next one in that
-folder, once their PID is no longer running.
+starts again from 0 steps. Every save is atomic (serialised in memory,
+written to a temporary file ``.NAME.PID.XXXXXXXX.tmp`` beside the target, fsync'ed,
+then renamed onto it: :mod:`topo_base.atomic`); the temporaries a killed topo-train
+leaves are removed by the next one in that folder, once their PID is no longer
+running.
 
 Ctrl-C saves the model so far as a checkpoint. Checkpoints and that save hold
 the policy of the last PPO update (a Ctrl-C during an update: the weights part
@@ -29,8 +30,8 @@ checkpoint, thus trains on up to one rollout fewer than ``total_timesteps``.
 
 from __future__ import annotations
 
+import io
 import json
-import os
 import re
 import sys
 import zipfile
@@ -40,7 +41,8 @@ import gymnasium as gym
 import yaml
 
 import topo_gym  # noqa: F401 - registers TopoPatrol-v0
-from extraction.yamlio import read_mapping
+from topo_base.atomic import atomic_write_bytes, atomic_write_text, remove_stale_temporaries
+from topo_base.config import read_mapping
 
 from .config import load_config, policy_arguments
 
@@ -69,71 +71,23 @@ def _make_env(env_kwargs: dict, seed: int):
 _OUTPUTS = (("", r"model\.zip|config\.yaml"), ("checkpoints", r"model_\d+_steps\.zip"))
 
 
-def _temporary(path: Path) -> Path:
-    """Where ``path`` is written before it is renamed into place: ``.NAME.PID.tmp``."""
-    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
-
-
-def _save_atomically(path: Path, write) -> None:
-    """``write(file)`` into a temporary file beside ``path``, fsync it, rename it onto
-    ``path``: a reader (or a --resume after kill -9) sees the old file or the new one."""
-    tmp = _temporary(path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with open(tmp, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise OSError(f"{path}: cannot write ({exc.strerror or exc})") from None
-        raise
-    try:  # make the rename durable (best effort)
-        fd = os.open(path.parent, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-    except OSError:
-        pass
-
-
 def _save_model(model, path: Path) -> None:
-    _save_atomically(path, model.save)
-
-
-def _running(pid: int) -> bool:
-    """Whether process ``pid`` exists (one we may not signal counts as running)."""
-    if pid == os.getpid():
-        return True
+    """Save an SB3 model atomically: serialised in memory, then written beside ``path``,
+    fsync'ed and renamed onto it (:mod:`topo_base.atomic`)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (OSError, OverflowError):
-        return True
-    return True
+        model.save(buffer)
+    except OSError as exc:  # torch writing through a temporary file of its own, ...
+        raise OSError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    atomic_write_bytes(path, buffer.getvalue())
 
 
 def _remove_stale_temporaries(run_dir: Path) -> None:
     """Remove the temporary files of saves by topo-trains that are gone (kill -9, power
-    loss): ``.NAME.PID.tmp`` for a NAME topo-train writes there and a PID not running."""
+    loss) for every file topo-train writes there, checkpoints never written included."""
     for sub, names in _OUTPUTS:
-        folder = run_dir / sub
-        if not folder.is_dir():
-            continue
-        for p in folder.glob(".*.tmp"):
-            m = re.fullmatch(rf"\.({names})\.(\d+)\.tmp", p.name)
-            if m and int(m.group(2)) > 0 and not _running(int(m.group(2))):
-                try:
-                    p.unlink()
-                except OSError:
-                    pass
+        remove_stale_temporaries(run_dir / sub, names)
 
 
 def _checkpoint_callback(every: int, folder: Path):
@@ -333,7 +287,7 @@ def _learn(MaskablePPO, cfg: dict, config_path: Path, run_dir: Path, venv, check
     run_dir.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(run_dir)
     text = yaml.safe_dump(cfg, sort_keys=False)
-    _save_atomically(run_dir / "config.yaml", lambda f: f.write(text.encode("utf-8")))
+    atomic_write_text(run_dir / "config.yaml", text)
     remaining = d["total_timesteps"] - model.num_timesteps
     out = run_dir / "model.zip"
     if remaining <= 0:

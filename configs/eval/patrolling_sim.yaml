@@ -1,4 +1,5 @@
-# patrolling_sim's experiment list on the graphs it ships (../shared/anchors, not ours)
+# patrolling_sim's experiment list on the graphs it ships (under the data root, not ours:
+# docs/data.md)
 #   topo-eval --config configs/eval/patrolling_sim.yaml -o out/eval/patrolling_sim
 description: the seven maps of patrolling_sim's start_experiment.py, shipped .graph files
 defaults:
@@ -7,12 +8,12 @@ defaults:
   warmup: 0
   speed: 1.0
 maps:
-  - ../../../shared/anchors/patrolling_sim/maps/grid/grid.graph
-  - ../../../shared/anchors/patrolling_sim/maps/example/example.graph
-  - ../../../shared/anchors/patrolling_sim/maps/cumberland/cumberland.graph
-  - ../../../shared/anchors/patrolling_sim/maps/1r5/1r5.graph
-  - ../../../shared/anchors/patrolling_sim/maps/broughton/broughton.graph
-  - ../../../shared/anchors/patrolling_sim/maps/DIAG_labs/DIAG_labs.graph
-  - ../../../shared/anchors/patrolling_sim/maps/DIAG_floor1/DIAG_floor1.graph
+  - data:anchors/patrolling_sim/maps/grid/grid.graph
+  - data:anchors/patrolling_sim/maps/example/example.graph
+  - data:anchors/patrolling_sim/maps/cumberland/cumberland.graph
+  - data:anchors/patrolling_sim/maps/1r5/1r5.graph
+  - data:anchors/patrolling_sim/maps/broughton/broughton.graph
+  - data:anchors/patrolling_sim/maps/DIAG_labs/DIAG_labs.graph
+  - data:anchors/patrolling_sim/maps/DIAG_floor1/DIAG_floor1.graph
 agents: [1, 2, 4, 6, 8, 12]
 policies: [RAND, CR, HCR, HPCC, CGG, MSP, GBS, SEBS, CBLS, DTAG, TSP]

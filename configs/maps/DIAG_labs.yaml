@@ -1,5 +1,5 @@
 # Extraction parameters for patrolling_sim's DIAG_labs map
-# (topo-extract ../shared/anchors/patrolling_sim/maps/DIAG_labs/DIAG_labs.yaml --config configs/maps/DIAG_labs.yaml)
+# (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/DIAG_labs/DIAG_labs.yaml --config configs/maps/DIAG_labs.yaml)
 description: patrolling_sim DIAG_labs (SLAM map - laser fans, specks, ragged walls)
 # bleed obstacles by a robot radius (0.25 m = 5 cells): closes laser-fan slivers
 min_distance: 5

@@ -1,4 +1,4 @@
 # Extraction parameters for patrolling_sim's broughton map
-# (topo-extract ../shared/anchors/patrolling_sim/maps/broughton/broughton.yaml --config configs/maps/broughton.yaml)
+# (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/broughton/broughton.yaml --config configs/maps/broughton.yaml)
 description: patrolling_sim broughton
 

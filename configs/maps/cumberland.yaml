@@ -1,5 +1,5 @@
 # Extraction parameters for patrolling_sim's cumberland map
-# (topo-extract ../shared/anchors/patrolling_sim/maps/cumberland/cumberland.yaml --config configs/maps/cumberland.yaml)
+# (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/cumberland/cumberland.yaml --config configs/maps/cumberland.yaml)
 #
 # cumberland.pgm's floor is grey 254 with white (255) strokes painted along the
 # corridors and through the hall; the graph patrolling_sim ships was drawn on the

@@ -1,5 +1,5 @@
 # Extraction parameters for patrolling_sim's example map
-# (topo-extract ../shared/anchors/patrolling_sim/maps/example/example.yaml --config configs/maps/example.yaml)
+# (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/example/example.yaml --config configs/maps/example.yaml)
 # Chosen by benchmarks/fidelity_sweep.py (best match with the shipped graph).
 description: patrolling_sim example
 thinning: zhang-suen

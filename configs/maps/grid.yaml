@@ -1,4 +1,4 @@
 # Extraction parameters for patrolling_sim's grid map
-# (topo-extract ../shared/anchors/patrolling_sim/maps/grid/grid.yaml --config configs/maps/grid.yaml)
+# (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/grid/grid.yaml --config configs/maps/grid.yaml)
 description: patrolling_sim grid
 

@@ -1,4 +1,4 @@
 # Extraction parameters for patrolling_sim's move_base_arena map
-# (topo-extract ../shared/anchors/patrolling_sim/maps/move_base_arena/move_base_arena.yaml --config configs/maps/move_base_arena.yaml)
+# (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/move_base_arena/move_base_arena.yaml --config configs/maps/move_base_arena.yaml)
 description: patrolling_sim move_base_arena
 

@@ -13,7 +13,7 @@ Public functions
 
 Malformed input raises :class:`GraphFormatError` (a ``ValueError``) whose message
 starts with the file name and names the vertex and the field at fault. Every
-writer is atomic (see :mod:`extraction.atomic`): on failure no half-written file
+writer is atomic (see :mod:`topo_base.atomic`): on failure no half-written file
 is left and an existing file is untouched.
 
 patrolling_sim ``.graph``
@@ -88,8 +88,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..atomic import atomic_write_text
-from ..paths import path_arg
+from topo_base.atomic import atomic_write_text
+from topo_base.paths import path_arg
+
 from .json_file import graph_json_text, read_json, write_json
 from .model import TopoGraph
 from .patrolling_sim import graph_file_text, read_graph_file, write_graph_file

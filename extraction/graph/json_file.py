@@ -10,8 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from ..atomic import atomic_write_text
-from ..paths import path_arg
+from topo_base.atomic import atomic_write_text
+from topo_base.paths import path_arg
+
 from .model import DIRECTIONS, Edge, MapInfo, Neighbor, TopoGraph, Vertex, pair_slots
 from .text import (
     DIRECTION_LIST,

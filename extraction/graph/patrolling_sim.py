@@ -7,8 +7,9 @@ import os
 import warnings
 from typing import Any
 
-from ..atomic import atomic_write_text
-from ..paths import path_arg
+from topo_base.atomic import atomic_write_text
+from topo_base.paths import path_arg
+
 from .model import DIRECTIONS, MapInfo, Neighbor, TopoGraph, Vertex, pair_slots
 from .text import (
     DIRECTION_LIST,

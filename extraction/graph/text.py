@@ -11,7 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from ..paths import path_problem
+from topo_base.paths import path_problem
+
 from .model import DIRECTIONS, TopoGraph
 
 JSON_FORMAT = "topopatrol-graph"

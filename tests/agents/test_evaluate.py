@@ -18,6 +18,7 @@ from agents.evaluation.cli import main as eval_main
 from agents.evaluation.grid import CURVE_POINTS
 from extraction.bundled import bundled_map
 from extraction.graph import TopoGraph
+from topo_base import data
 from topo_gym import env as env_module
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource
@@ -281,11 +282,18 @@ def test_suites_in_the_repo_load():
         doc = yaml.safe_load(path.read_text())
         suite = load_suite(path)
         assert suite["agents"] == doc["agents"] and suite["policies"] == doc["policies"]
-        # a map file beside the suite (a relative path from it) is found there
-        beside = [(path.parent / m).resolve() for m in doc["maps"]]
-        assert suite["maps"] == [
-            str(b) if b.is_file() else m for b, m in zip(beside, doc["maps"], strict=True)
+        # a map file beside the suite (a relative path from it) is found there, a data:
+        # path under the data root
+        beside = [
+            data.data_root() / m[len("data:") :] if m.startswith("data:") else path.parent / m
+            for m in doc["maps"]
         ]
+        assert suite["maps"] == [
+            str(b.resolve()) if b.is_file() else m for b, m in zip(beside, doc["maps"], strict=True)
+        ]
+        assert sum(m.startswith("data:") for m in doc["maps"]) == (
+            7 if path.name == "patrolling_sim.yaml" else 0
+        )
         assert {k: suite[k] for k in doc["defaults"]} == doc["defaults"]
 
 

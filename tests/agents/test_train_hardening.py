@@ -93,9 +93,9 @@ sys.exit(main(sys.argv[1:]))
 
 @pytest.mark.slow
 def test_kill_9_during_the_first_checkpoint_then_resume(tmp_path, capfd):
-    """kill -9 in the middle of writing the first checkpoint leaves its temporary file
-    (named by the dead PID), never a partial zip under the checkpoint's name; --resume
-    then removes that temporary and trains the run from scratch to its total."""
+    """kill -9 in the middle of saving the first checkpoint (it is serialised in memory
+    before anything is written) leaves no partial zip under the checkpoint's name and no
+    temporary; --resume then trains the run from scratch to its total."""
     run = tmp_path / "run"
     cfg = write(tmp_path, with_defaults(TINY, checkpoint_every=64))
     killed = subprocess.run(
@@ -106,10 +106,7 @@ def test_kill_9_during_the_first_checkpoint_then_resume(tmp_path, capfd):
         timeout=600,
     )
     assert killed.returncode == -9, killed.stderr
-    left = files(run / "checkpoints")
-    assert (
-        len(left) == 1 and left[0].startswith(".model_64_steps.zip.") and left[0].endswith(".tmp")
-    ), left
+    assert files(run / "checkpoints") == []
     assert files(run) == ["checkpoints", "config.yaml", "tb"]
     capfd.readouterr()
     assert main([cfg, "-o", str(run), "--resume"]) == 0
@@ -216,15 +213,15 @@ def test_stale_temporaries_of_dead_runs_are_removed(tmp_path):
     (run / "checkpoints").mkdir(parents=True)
     dead, alive = dead_pid(), os.getppid()
     stale = [
-        run / f".model.zip.{dead}.tmp",
-        run / f".config.yaml.{dead}.tmp",
-        run / "checkpoints" / f".model_64_steps.zip.{dead}.tmp",
+        run / f".model.zip.{dead}.k3x_9a0q.tmp",
+        run / f".config.yaml.{dead}.00000000.tmp",
+        run / "checkpoints" / f".model_64_steps.zip.{dead}.abcdefgh.tmp",  # never written
     ]
     kept = [
-        run / f".model.zip.{alive}.tmp",  # another live process may be writing it
+        run / f".model.zip.{alive}.k3x_9a0q.tmp",  # another live process may be writing it
         run / ".model.zip.tmp",  # not named as topo-train names its temporaries
-        run / f".notes.txt.{dead}.tmp",  # not a file topo-train writes
-        run / "checkpoints" / f".model_64_steps.zip.{dead}.tmp.bak",
+        run / f".notes.txt.{dead}.abcdefgh.tmp",  # not a file topo-train writes
+        run / "checkpoints" / f".model_64_steps.zip.{dead}.abcdefgh.tmp.bak",
     ]
     for p in stale + kept:
         p.write_bytes(b"partial")
@@ -232,7 +229,7 @@ def test_stale_temporaries_of_dead_runs_are_removed(tmp_path):
     assert [p.exists() for p in stale] == [False, False, False]
     assert [p.exists() for p in kept] == [True, True, True, True]
     assert files(run / "checkpoints") == [
-        f".model_64_steps.zip.{dead}.tmp.bak",
+        f".model_64_steps.zip.{dead}.abcdefgh.tmp.bak",
         "model_128_steps.zip",
         "model_64_steps.zip",
     ]

@@ -1,4 +1,4 @@
-"""Tests for extraction.graph (patrolling_sim .graph and JSON I/O) and extraction.atomic."""
+"""Tests for extraction.graph (patrolling_sim .graph and JSON I/O) and topo_base.atomic."""
 
 from __future__ import annotations
 
@@ -18,8 +18,6 @@ from conftest import ANCHOR_MAP_NAMES, ANCHORS_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from extraction import atomic
-from extraction.atomic import atomic_write_bytes, atomic_write_text
 from extraction.graph import (
     DIRECTIONS,
     GraphFormatError,
@@ -37,6 +35,8 @@ from extraction.graph import (
     write_json,
 )
 from extraction.graph import io as graph_io
+from topo_base import atomic
+from topo_base.atomic import atomic_write_bytes, atomic_write_text
 
 _MAPS_DIR = ANCHORS_DIR / "maps"
 # Parametrisation needs the names at collection time; the tests also take the

@@ -19,7 +19,12 @@ import re
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_many", "atomic_write_text"]
+__all__ = [
+    "atomic_write_bytes",
+    "atomic_write_many",
+    "atomic_write_text",
+    "remove_stale_temporaries",
+]
 
 
 def _target_mode(path: Path) -> int:
@@ -89,23 +94,29 @@ def _check_target(path: Path) -> None:
 
 
 def _remove_stale_temporaries(path: Path) -> None:
-    """Remove the temporary files of ``path`` left by writers that are no longer running
-    (killed before they could clean up); a live writer's are left alone. POSIX only: the
-    liveness test is ``os.kill(pid, 0)``, which elsewhere would end the process."""
+    """Remove the temporary files of ``path`` left by writers no longer running."""
+    remove_stale_temporaries(path.parent, re.escape(path.name))
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str], names: str) -> None:
+    """Remove the temporary files in ``folder`` of targets whose name matches the regular
+    expression ``names``, left by writers that are no longer running (killed before they
+    could clean up); a live writer's are left alone. POSIX only: the liveness test is
+    ``os.kill(pid, 0)``, which elsewhere would end the process."""
     if os.name != "posix":
         return
     # mkstemp's random part is 8 characters of [a-z0-9_]: no dot, so the PID is unambiguous
-    pattern = re.compile(re.escape(f".{path.name}.") + r"([0-9]{1,10})\.[a-z0-9_]{8}\.tmp")
+    pattern = re.compile(rf"\.(?:{names})\.([0-9]{{1,10}})\.[a-z0-9_]{{8}}\.tmp")
     try:
-        names = os.listdir(path.parent)
+        entries = os.listdir(folder)
     except OSError:
-        return  # the write reports the folder's problem
-    for name in names:
+        return  # a missing folder has no temporaries; a write reports its problem
+    for name in entries:
         match = pattern.fullmatch(name)
         if match is None or _is_running(int(match[1])):
             continue
         try:
-            os.unlink(path.parent / name)
+            os.unlink(Path(folder) / name)
         except OSError:
             pass  # removed meanwhile by another writer, or not ours to remove
 
