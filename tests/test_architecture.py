@@ -140,8 +140,13 @@ def test_no_module_is_over_the_line_limit():
 OUTSIDE = re.compile(
     r"\.\./shared|[\"']shared[/\"']|/shared\)|DESIGN\.md|ALGORITHMS\.md|EVG-THIN\.md|SOURCE\.md"
 )
-#: where the data root itself is defined and documented
-DATA_ROOT_FILES = ("topo_base/data.py", "docs/data.md", "Makefile")
+#: where the data root itself is defined, documented and tested
+DATA_ROOT_FILES = (
+    "topo_base/data.py",
+    "docs/data.md",
+    "Makefile",
+    "tests/topo_base/test_data_root.py",
+)
 
 
 def test_nothing_names_a_file_outside_the_repository():
