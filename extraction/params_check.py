@@ -13,6 +13,11 @@ KEEP_CHOICES = ("largest", "all", "robot")
 THINNING_CHOICES = ("ordered", "zhang-suen")
 
 
+#: the largest round count or pixel reach a stage constant may be: beyond any map's
+#: (a million), and small enough for the numba kernels' machine integers and the loops
+MAX_STAGE_INTEGER = 10**6
+
+
 def check(p, name: Callable[[str], str], source: Callable[[str], str]) -> None:
     """Check every value of Params ``p``; ``name(dotted)`` is the parameter's name as the
     user gave it (its flat alias by default) and ``source(dotted)`` where its value came
@@ -44,8 +49,9 @@ def check(p, name: Callable[[str], str], source: Callable[[str], str]) -> None:
             raise fail(dotted, "> 0" if positive else ">= 0")
 
     def integer(dotted: str, least: int) -> None:
-        if not (is_integer(value(dotted)) and value(dotted) >= least):
-            raise fail(dotted, f"an integer >= {least}")
+        v = value(dotted)
+        if not (is_integer(v) and least <= v <= MAX_STAGE_INTEGER):
+            raise fail(dotted, f"an integer from {least} to {MAX_STAGE_INTEGER}")
 
     def flag(dotted: str) -> None:
         if not isinstance(value(dotted), (bool, np.bool_)):

@@ -167,6 +167,11 @@ class TopoPatrolEnv(gym.Env):
         self._check_episode_length()
         self.horizon_ticks = self._to_ticks(self.horizon)
         self.warmup_ticks = self._to_ticks(self.warmup)
+        if self.warmup_ticks >= self.horizon_ticks:  # both rounded to the same tick
+            raise ValueError(
+                f"warmup must end at least one step ({self.seconds_per_tick:g} s) before "
+                f"horizon ({self.horizon:g} s), got {warmup!r}"
+            )
         self.idleness_scale = self.layout.total_weight * self.seconds_per_tick  # seconds
         self._tick_to_obs = self.seconds_per_tick / self.idleness_scale  # = 1 / total weight
         self._reward_norm = 1.0 / (2.0 * n * self.horizon_ticks * self.layout.total_weight)

@@ -139,11 +139,20 @@ def test_a_config_file_may_nest_a_section(tmp_path):
         ({"relocate": {"fallback": [1]}}, "extract(): 'relocate.fallback' must be [near, far]"),
         (
             {"spurs.max_rounds": 1.5},
-            "extract(): 'spurs.max_rounds' must be an integer >= 0, got 1.5",
+            "extract(): 'spurs.max_rounds' must be an integer from 0 to 1000000, got 1.5",
         ),
         (
             {"crowded": {"bearing_px": 0}},
-            "extract(): 'crowded.bearing_px' must be an integer >= 1, got 0",
+            "extract(): 'crowded.bearing_px' must be an integer from 1 to 1000000, got 0",
+        ),
+        (  # numba's machine integers, and loops that would spin for ever
+            {"clusters": {"max_rounds": 2**70}},
+            "extract(): 'clusters.max_rounds' must be an integer from 1 to 1000000, "
+            "got 1180591620717411303424",
+        ),
+        (
+            {"crowded.twin_reach_px": 10**7},
+            "extract(): 'crowded.twin_reach_px' must be an integer from 1 to 1000000, got 10000000",
         ),
         (
             {"thin.method": "fast"},

@@ -540,3 +540,11 @@ def test_without_a_log_an_episode_keeps_constant_memory():
     assert grown[True] > 20_000 * 50
     for name, value in figures[True].items():
         assert figures[False][name] == pytest.approx(value, rel=1e-9, abs=1e-9), name
+
+
+def test_a_warm_up_that_rounds_to_the_horizon_is_refused():
+    """warmup < horizon in seconds but the same tick: every episode's metrics would fail."""
+    with pytest.raises(ValueError, match=r"^warmup must end at least one step \(0\.05 s\)"):
+        make(map="lab", horizon=10, warmup=9.99999999999)
+    env = make(map="lab", horizon=10, warmup=9.95).unwrapped  # one step before: fine
+    assert (env.warmup_ticks, env.horizon_ticks) == (199, 200)
