@@ -7,12 +7,12 @@ never walks the graph.
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
 
 from extraction.graph import DIRECTION_INDEX, DIRECTIONS, TopoGraph, bearing_angle
+from extraction.graph.model import nearest_free_octant
 
 N_SLOTS = len(DIRECTIONS)
 
@@ -26,7 +26,7 @@ class Layout:
 
     ``slot_neighbor[v][k]`` is the vertex reached through slot k (-1 if none),
     ``slot_weight[v][k]`` the cost in pixel steps as listed on v's side,
-    ``nearest_legal[v][k]`` the legal slot nearest in angle to k (:func:`nearest_free_slot`).
+    ``nearest_legal[v][k]`` the legal slot nearest in angle to k (:func:`~extraction.graph.model.nearest_free_octant`).
     """
 
     def __init__(self, graph: TopoGraph, name: str = "graph"):
@@ -86,7 +86,7 @@ class Layout:
 
     def _rederive(self, graph: TopoGraph, vid: int) -> list[int]:
         """Slots from the bearings to the neighbours, first come: each takes the free slot
-        nearest its bearing (:func:`nearest_free_slot`)."""
+        nearest its bearing (:func:`~extraction.graph.model.nearest_free_octant`)."""
         self.rederived.append(vid)
         v = graph.vertices[vid]
         taken: set[int] = set()
@@ -96,7 +96,7 @@ class Layout:
             angle = bearing_angle(w.col - v.col, w.row - v.row)
             if w.col == v.col and w.row == v.row:
                 angle = DIRECTION_INDEX.get(nb.direction, 0) * 45.0
-            k = nearest_free_slot(angle, taken)
+            k = nearest_free_octant(angle, taken)
             if k is None:
                 raise LayoutError(f"{self.name}: vertex {vid} has more than 8 edges")
             taken.add(k)
@@ -105,25 +105,9 @@ class Layout:
 
     @staticmethod
     def _nearest_table(mask: np.ndarray) -> np.ndarray:
-        """(N, 8) legal slot nearest in angle to each slot (:func:`nearest_free_slot`)."""
+        """(N, 8) legal slot nearest in angle to each slot (:func:`~extraction.graph.model.nearest_free_octant`)."""
         bits = (mask.astype(np.int64) << np.arange(N_SLOTS)).sum(axis=1)
         return _NEAREST_BY_MASK[bits]
-
-
-def nearest_free_slot(angle: float, taken) -> int | None:
-    """The slot nearest in angle to ``angle`` (degrees clockwise from N) not in ``taken``,
-    None if every slot is taken. A tie goes clockwise: to the slot reached by turning
-    clockwise from ``angle`` (the rule extraction's graph builder uses too)."""
-    best, best_key = None, math.inf
-    for k in range(N_SLOTS):
-        if k in taken:
-            continue
-        gap = abs((k * 45.0 - angle + 180.0) % 360.0 - 180.0)
-        clockwise = ((k * 45.0 - angle) % 360.0) < 180.0
-        key = gap - (1e-9 if clockwise else 0.0)
-        if key < best_key:
-            best, best_key = k, key
-    return best
 
 
 def _nearest_by_mask() -> np.ndarray:
@@ -132,7 +116,7 @@ def _nearest_by_mask() -> np.ndarray:
     table = np.full((1 << N_SLOTS, N_SLOTS), -1, dtype=np.int64)
     for bits in range(1, 1 << N_SLOTS):
         illegal = {k for k in range(N_SLOTS) if not bits >> k & 1}
-        table[bits] = [nearest_free_slot(k * 45.0, illegal) for k in range(N_SLOTS)]
+        table[bits] = [nearest_free_octant(k * 45.0, illegal) for k in range(N_SLOTS)]
     return table
 
 

@@ -266,7 +266,7 @@ def build_graph(
             )
         taken: set[int] = set()
         for angle, k, end in items:
-            octant = _free_octant(angle, taken)
+            octant = nearest_free_octant(angle, taken)
             taken.add(octant)
             e = edges[k]
             other = e.v if end == 0 else e.u
@@ -278,9 +278,11 @@ def build_graph(
     return TopoGraph(vertices, edges, map_info)
 
 
-def _free_octant(angle: float, taken: set[int]) -> int:
-    """Octant nearest in angle to ``angle`` that is not in ``taken`` (ties clockwise)."""
-    best, best_gap = -1, 1e9
+def nearest_free_octant(angle: float, taken) -> int | None:
+    """The octant (0 = N, clockwise) nearest in angle to ``angle`` (degrees clockwise from
+    N) that is not in ``taken``, None if all eight are. A tie goes clockwise: to the
+    octant reached by turning clockwise from ``angle``."""
+    best, best_gap = None, math.inf
     for o in range(8):
         if o in taken:
             continue

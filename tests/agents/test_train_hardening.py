@@ -13,21 +13,11 @@ from pathlib import Path
 import pytest
 import yaml
 
+# 64-step rollouts on one env, a checkpoint every 64 steps (after each rollout's steps)
+from test_train import TINY  # the one tiny config of the training tests
+
 from agents.training.cli import main
 from agents.training.train import saved_steps
-
-# 64-step rollouts on one env, a checkpoint every 64 steps (after each rollout's steps)
-TINY = {
-    "defaults": {
-        "seed": 0,
-        "total_timesteps": 128,
-        "n_envs": 1,
-        "checkpoint_every": 64,
-        "progress_bar": False,
-    },
-    "env": {"map": "lab", "n_agents": 2, "horizon": 60},
-    "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}},
-}
 
 
 def write(tmp_path, doc, name="cfg.yaml") -> str:
