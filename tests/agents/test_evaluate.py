@@ -285,11 +285,13 @@ def test_suites_in_the_repo_load():
         # a map file beside the suite (a relative path from it) is found there, a data:
         # path under the data root
         beside = [
-            data.data_root() / m[len("data:") :] if m.startswith("data:") else path.parent / m
+            data.data_root() / m[len("data:") :]
+            if m.startswith("data:")
+            else (path.parent / m).resolve()
             for m in doc["maps"]
         ]
         assert suite["maps"] == [
-            str(b.resolve()) if b.is_file() else m for b, m in zip(beside, doc["maps"], strict=True)
+            str(b) if b.is_file() else m for b, m in zip(beside, doc["maps"], strict=True)
         ]
         assert sum(m.startswith("data:") for m in doc["maps"]) == (
             7 if path.name == "patrolling_sim.yaml" else 0
