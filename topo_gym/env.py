@@ -271,7 +271,9 @@ class TopoPatrolEnv(gym.Env):
 
     # ---- Gymnasium API -------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
+        if seed is not None and not (is_integer(seed) and seed >= 0):
+            raise ValueError(f"reset(seed=...) must be None or an integer >= 0, got {seed!r}")
+        super().reset(seed=None if seed is None else int(seed))  # numpy ints too
         start = self.start
         if options is not None:
             if not isinstance(options, dict):

@@ -548,3 +548,16 @@ def test_a_warm_up_that_rounds_to_the_horizon_is_refused():
         make(map="lab", horizon=10, warmup=9.99999999999)
     env = make(map="lab", horizon=10, warmup=9.95).unwrapped  # one step before: fine
     assert (env.warmup_ticks, env.horizon_ticks) == (199, 200)
+
+
+@pytest.mark.parametrize("seed", ["a", -1, 1.5, True, [3]])
+def test_reset_seed_must_be_a_non_negative_integer(seed):
+    """Gymnasium's own check raised its error type (or accepted a bool as seed 1)."""
+    with pytest.raises(ValueError, match=r"^reset\(seed=\.\.\.\) must be None or an integer >= 0"):
+        make().reset(seed=seed)
+
+
+def test_reset_seed_as_a_numpy_integer_is_accepted():
+    a, _ = make().reset(seed=np.int64(3))
+    b, _ = make().reset(seed=3)
+    assert all(np.array_equal(a[k], b[k]) for k in a)
