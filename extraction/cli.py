@@ -11,8 +11,8 @@ from pathlib import Path
 
 import yaml
 
+from topo_base.atomic import check_target
 from topo_base.cli import Parser
-from topo_base.paths import is_link_loop
 
 
 def _parse_set(items: list[str]) -> dict:
@@ -134,11 +134,7 @@ def _check_destinations(outputs: list[Path], inputs: list[Path]) -> None:
             raise ValueError(f"{out}: output folder {out.parent} does not exist")
         if out.is_dir():
             raise ValueError(f"{out}: is a folder; give a file name")
-        if is_link_loop(out):
-            raise ValueError(
-                f"{out}: is a symbolic link loop (it leads back to itself); "
-                "remove it or give another output file"
-            )
+        check_target(out)  # a symbolic link loop; before the extraction, not at the write
         if not os.access(out.parent, os.W_OK):
             raise ValueError(f"{out}: cannot write into {out.parent} (permission denied)")
         for other in inputs:

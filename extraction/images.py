@@ -53,6 +53,15 @@ class _Header:
     at_least: bool = False  # ``needed`` is a lower bound (ASCII samples)
 
 
+def check_pixel_count(width: int, height: int, source) -> None:
+    """A MapLoadError naming ``source`` for a map of more than MAX_PIXELS pixels."""
+    if width * height > MAX_PIXELS:
+        raise MapLoadError(
+            f"{source}: {width}x{height} px exceeds the limit of {MAX_PIXELS} px; "
+            "crop or downsample the map"
+        )
+
+
 def _pnm_header(data: bytes, path: Path) -> _Header | None:
     """PNM P1-P6 as OpenCV reads them (comments anywhere between the numbers); None
     where OpenCV would refuse a byte (it says "not a readable image")."""
@@ -297,11 +306,7 @@ def read_image(path: Path, mode: str = "trinary") -> np.ndarray:
     maxval = 0
     if header is not None:
         width, height, needed, maxval = header.width, header.height, header.needed, header.maxval
-        if width * height > MAX_PIXELS:
-            raise MapLoadError(
-                f"{path}: {width}x{height} px exceeds the limit of {MAX_PIXELS} px; "
-                "crop or downsample the map"
-            )
+        check_pixel_count(width, height, path)
         if len(data) < needed:
             raise MapLoadError(
                 f"{path}: truncated image: its header says {width}x{height} px, which needs "

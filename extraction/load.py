@@ -16,7 +16,7 @@ from topo_base.paths import is_link_loop
 
 from .errors import MapLoadError
 from .graph import MapInfo
-from .images import IMAGE_SUFFIXES, MAX_PIXELS, read_image
+from .images import IMAGE_SUFFIXES, MAX_PIXELS, check_pixel_count, read_image
 
 #: the cell classes (uint8) of a GridMap; not grey levels (those are in .floorplan)
 FREE, UNKNOWN, OCCUPIED = 0, 1, 2
@@ -121,11 +121,7 @@ def _classes_of(values: np.ndarray, negate, occupied_thresh, free_thresh, mode) 
 def _check_pixels(shape: tuple[int, ...], source: str) -> None:
     if len(shape) != 2 or shape[0] < 3 or shape[1] < 3:
         raise MapLoadError(f"{source}: map must be a 2-D image of at least 3x3 px, got {shape}")
-    if shape[0] * shape[1] > MAX_PIXELS:
-        raise MapLoadError(
-            f"{source}: {shape[1]}x{shape[0]} px exceeds the limit of {MAX_PIXELS} px; "
-            "crop or downsample the map"
-        )
+    check_pixel_count(shape[1], shape[0], source)
 
 
 def _check_arguments(label: str, negate, occupied_thresh, free_thresh, min_unknown, max_unknown):

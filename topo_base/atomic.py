@@ -23,6 +23,7 @@ __all__ = [
     "atomic_write_bytes",
     "atomic_write_many",
     "atomic_write_text",
+    "check_target",
     "remove_stale_temporaries",
 ]
 
@@ -53,7 +54,7 @@ def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None
     staged: list[tuple[str, Path]] = []
     path = None  # the target being written, named in an error
     for target, _ in files:
-        _check_target(Path(target))
+        check_target(Path(target))
     try:
         for target, data in files:
             path = Path(target)
@@ -79,7 +80,7 @@ def atomic_write_many(files: list[tuple[str | os.PathLike[str], bytes]]) -> None
         _fsync_directory(directory)
 
 
-def _check_target(path: Path) -> None:
+def check_target(path: Path) -> None:
     """A ValueError for a target that no write could go to: a symbolic link loop."""
     try:
         os.stat(path)

@@ -33,7 +33,7 @@ from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource, resolve
 
 from .report import write_reports
-from .store import CSV_COLUMNS, ResultsWriter, key_of_row, load_finished
+from .store import CSV_COLUMNS, KEY_COLUMNS, ResultsWriter, key_of_row, load_finished
 
 #: the grid's settings when neither the call nor the suite gives them (topo-eval's too)
 DEFAULTS = {"seeds": 3, "horizon": 1800.0, "warmup": 0.0, "speed": 1.0}
@@ -51,16 +51,8 @@ class Job:
     speed: float
 
     def key(self) -> tuple:
-        """The run's key, in the order of :data:`agents.evaluation.store.KEY_COLUMNS`."""
-        return (
-            self.map,
-            self.n_agents,
-            self.policy,
-            self.seed,
-            self.speed,
-            self.horizon,
-            self.warmup,
-        )
+        """The run's key: its values of :data:`agents.evaluation.store.KEY_COLUMNS`."""
+        return tuple(getattr(self, k) for k in KEY_COLUMNS)
 
 
 def map_identity(m: str) -> str:

@@ -337,7 +337,7 @@ def test_huge_map_through_a_yaml(tmp_path, no_decoding):
 
 def test_map_just_under_the_limit_header_is_not_refused_early(tmp_path, monkeypatch):
     """The header check refuses only what is over MAX_PIXELS (a small limit to test with)."""
-    monkeypatch.setattr(load, "MAX_PIXELS", 40 * 40)
+    monkeypatch.setattr(images, "MAX_PIXELS", 40 * 40)  # the one limit, read by every check
     img = np.full((40, 40), 254, dtype=np.uint8)
     ok = write_pgm(tmp_path / "ok.pgm", img)
     assert load_map(ok).classes.shape == (40, 40)

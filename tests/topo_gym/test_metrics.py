@@ -346,7 +346,7 @@ def test_incremental_log_and_brute_force_agree(scenario):
     n, edges, starts, speed, horizon_ticks, warmup_ticks, reward, seed = scenario
     graph = make_graph(n, edges)
     spt = 0.1 / speed
-    env = TopoPatrolEnv(
+    kwargs = dict(
         map=graph,
         n_agents=len(starts),
         start=starts,
@@ -355,6 +355,7 @@ def test_incremental_log_and_brute_force_agree(scenario):
         warmup=warmup_ticks * spt,
         reward=reward,
     )
+    env = TopoPatrolEnv(**kwargs)
     assert env.seconds_per_tick == spt
     assert env.horizon_ticks == pytest.approx(horizon_ticks, abs=1e-9)
     assert env.warmup_ticks == warmup_ticks
@@ -392,16 +393,7 @@ def test_incremental_log_and_brute_force_agree(scenario):
     close(compute_metrics(sim.log, n, H, spt, warmup_ticks), brute_w, "compute_metrics warmup")
     close(env.incremental_metrics(), brute_w, "incremental")
     # 3b. the same decisions without a visit log: the same metrics and rewards, no log kept
-    bare = TopoPatrolEnv(
-        map=graph,
-        n_agents=len(starts),
-        start=starts,
-        speed=speed,
-        horizon=horizon_ticks * spt,
-        warmup=warmup_ticks * spt,
-        reward=reward,
-        keep_log=False,
-    )
+    bare = TopoPatrolEnv(**kwargs, keep_log=False)
     bare.reset(seed=seed)
     bare_total, bare_truncated = 0.0, False
     for agent, vertex, slot in decisions:
