@@ -44,7 +44,7 @@ figures: $(VENV)/.dev
 	$(BIN)/python benchmarks/figures.py --anchors $(ANCHORS) -o out/figures
 
 bench: $(VENV)/.dev
-	$(BIN)/python benchmarks/extraction.py
+	$(BIN)/python benchmarks/extraction_speed.py
 	$(BIN)/python benchmarks/env.py
 	$(BIN)/python benchmarks/agents.py
 

@@ -37,9 +37,13 @@ class LoadParams:
 
 @dataclass
 class CleanParams:
-    """``clean``: blobs smaller than the areas (m^2) are filled; zero-width gaps closed."""
+    """``clean``: non-free blobs smaller than ``speck_area_m2`` become free, free blobs
+    smaller than ``hole_area_m2`` occupied; zero-width gaps closed. Unset (the default),
+    the speck area scales with the robot: unknown blobs up to pi x (2 x clearance)^2
+    become free and occupied specks stay obstacles (the ``region`` stage keeps the graph
+    from looping round the small ones)."""
 
-    speck_area_m2: float = 0.02
+    speck_area_m2: float | None = 0.02
     hole_area_m2: float = 0.02
     # free cells between two non-free cells that touch only at a corner become occupied
     plug_diagonal_gaps: bool = True
@@ -57,11 +61,16 @@ class RobotParams:
 
 @dataclass
 class RegionParams:
-    """``region``: EVG-THIN's bleeding by R cells, and which free regions to keep:
-    "largest" (not touching the border), "all" or "robot"."""
+    """``region``: obstacles bled by the robot's clearance, ``robot_radius_m`` (or
+    EVG-THIN's R, ``min_distance``, in cells, which wins when both are set; neither:
+    no bleeding); which free regions to keep: "largest" (the largest that is not the
+    free space round a building), "all" or "robot"; obstacles smaller than
+    ``speck_loop_m2`` (null: 0.75 x clearance^2) get no loop round them."""
 
-    min_distance: float = 0.0
+    robot_radius_m: float | None = None
+    min_distance: float | None = None
     keep: str = "largest"
+    speck_loop_m2: float | None = 0.0
 
 
 @dataclass
@@ -86,13 +95,29 @@ class ClusterParams:
 @dataclass
 class SpurParams:
     """``spurs``: dead ends shorter than max(min_m, clearance_factor x clearance) are
-    pruned, round after round (at most ``max_rounds``); ``pruning``: EVG-THIN's, every
-    dead end that is no exit (grid edge, unknown cell) goes."""
+    pruned, round after round (at most ``max_rounds``); frontiers (dead ends into
+    unknown space) are cut back unless ``keep_frontiers``; ``pruning``: EVG-THIN's,
+    every dead end that is no exit (grid edge, unknown cell) goes."""
 
     min_m: float = 0.5
     clearance_factor: float = 1.5
     pruning: bool = False
     max_rounds: int = 20
+    # a dead end whose surroundings are mostly unknown (a frontier of the map) is cut
+    # back to where they are not; true keeps it
+    keep_frontiers: bool = True
+    # ... unless the cut would leave this much free space (m^2) farther than
+    # frontier_cover_m from the graph
+    frontier_cover_m: float = 2.0
+    frontier_area_m2: float = 1.0
+
+
+@dataclass
+class NarrowParams:
+    """``narrow``: loops through passages whose clearance is below ``clearance_factor``
+    x the robot's clearance are dropped where the graph stays connected (0: none)."""
+
+    clearance_factor: float = 0.0
 
 
 @dataclass
@@ -148,10 +173,14 @@ class SubdivideParams:
 
 @dataclass
 class GraphParams:
-    """``graph``: an edge's compass direction is the bearing to its route pixel this many
-    steps out."""
+    """``graph``: an edge's compass direction is the bearing to its route pixel
+    ``direction_m`` along the route (the far end if shorter; unset: the pixel
+    ``direction_lookahead`` steps out)."""
 
     direction_lookahead: int = 5
+    direction_m: float | None = None
+    # two edges in one octant: "first" come, first served, or "least-error"
+    octants: str = "first"
 
 
 @dataclass
@@ -164,6 +193,7 @@ class Params:
     region: RegionParams = field(default_factory=RegionParams)
     thin: ThinParams = field(default_factory=ThinParams)
     clusters: ClusterParams = field(default_factory=ClusterParams)
+    narrow: NarrowParams = field(default_factory=NarrowParams)
     spurs: SpurParams = field(default_factory=SpurParams)
     merge: MergeParams = field(default_factory=MergeParams)
     relocate: RelocateParams = field(default_factory=RelocateParams)
@@ -221,6 +251,7 @@ FLAT: dict[str, str] = {
     "speck_area_m2": "clean.speck_area_m2",
     "hole_area_m2": "clean.hole_area_m2",
     "plug_diagonal_gaps": "clean.plug_diagonal_gaps",
+    "robot_radius_m": "region.robot_radius_m",
     "min_distance": "region.min_distance",
     "max_distance": "thin.max_distance",
     "thinning": "thin.method",
@@ -235,6 +266,9 @@ FLAT: dict[str, str] = {
     "dead_end_extension_m": "dead_ends.extension_m",
     "max_edge_length_m": "subdivide.max_edge_length_m",
     "direction_lookahead": "graph.direction_lookahead",
+    "direction_m": "graph.direction_m",
+    "keep_frontiers": "spurs.keep_frontiers",
+    "octants": "graph.octants",
 }
 #: the other way: a parameter's name in messages (its flat alias where it has one)
 SHOWN: dict[str, str] = {dotted: flat for flat, dotted in FLAT.items()}
@@ -338,6 +372,7 @@ __all__ = [
     "GraphParams",
     "LoadParams",
     "MergeParams",
+    "NarrowParams",
     "Params",
     "RegionParams",
     "RelocateParams",

@@ -11,6 +11,7 @@ from topo_base.config import finite_xy, is_integer, is_number
 
 KEEP_CHOICES = ("largest", "all", "robot")
 THINNING_CHOICES = ("ordered", "zhang-suen")
+OCTANT_CHOICES = ("first", "least-error")
 
 
 #: the largest round count or pixel reach a stage constant may be: beyond any map's
@@ -59,15 +60,39 @@ def check(p, name: Callable[[str], str], source: Callable[[str], str]) -> None:
 
     # areas and the extension become pixel counts: they must be finite; the other
     # lengths and factors may be .inf (all spurs pruned, no subdivision, ...)
-    for dotted in ("clean.speck_area_m2", "clean.hole_area_m2", "dead_ends.extension_m"):
+    for dotted in (
+        "clean.hole_area_m2",
+        "dead_ends.extension_m",
+        "spurs.frontier_cover_m",
+        "spurs.frontier_area_m2",
+    ):
         number(dotted)
-    for dotted in ("region.min_distance", "spurs.min_m", "spurs.clearance_factor", "merge.factor"):
+    for dotted in (
+        "clean.speck_area_m2",
+        "region.speck_loop_m2",
+        "graph.direction_m",
+        "region.robot_radius_m",
+    ):
+        number(dotted, allow_none=True)
+    number("region.min_distance", allow_none=True, finite=False)
+    for dotted in (
+        "spurs.min_m",
+        "spurs.clearance_factor",
+        "merge.factor",
+        "narrow.clearance_factor",
+    ):
         number(dotted, finite=False)
     number("thin.max_distance", positive=True, allow_none=True, finite=False)
     number("subdivide.max_edge_length_m", positive=True, allow_none=True, finite=False)
     _check_grey(p, value, fail, number)
     integer("graph.direction_lookahead", 1)
-    for dotted in ("spurs.pruning", "robot.close", "relocate.enabled", "clean.plug_diagonal_gaps"):
+    for dotted in (
+        "spurs.pruning",
+        "spurs.keep_frontiers",
+        "robot.close",
+        "relocate.enabled",
+        "clean.plug_diagonal_gaps",
+    ):
         flag(dotted)
     negate = p.load.negate
     if negate is not None and not (
@@ -77,6 +102,8 @@ def check(p, name: Callable[[str], str], source: Callable[[str], str]) -> None:
     image = p.load.image
     if image is not None and not (isinstance(image, str) and image):
         raise fail("load.image", "a file name (relative to the map YAML)")
+    if p.graph.octants not in OCTANT_CHOICES:
+        raise fail("graph.octants", " or ".join(OCTANT_CHOICES))
     if p.thin.method not in THINNING_CHOICES:
         raise fail("thin.method", " or ".join(THINNING_CHOICES))
     if p.region.keep not in KEEP_CHOICES:

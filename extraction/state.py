@@ -67,6 +67,15 @@ class State:
         """The map's name in messages (its path, or ``<array>``)."""
         return self.grid.source if self.grid is not None else str(self.source)
 
+    @property
+    def clearance_px(self) -> float:
+        """The robot's clearance in pixels: ``min_distance`` (cells) if set, else
+        ``robot_radius_m`` at the map's resolution, else 0."""
+        p = self.params.region
+        if p.min_distance is not None:
+            return float(p.min_distance)
+        return 0.0 if p.robot_radius_m is None else self.px(p.robot_radius_m)
+
     def px(self, metres: float) -> float:
         """Metres to pixels at the map's resolution, at most the map's pixel count (a tiny
         resolution cannot overflow)."""

@@ -14,7 +14,7 @@ _ROOT = str(Path(__file__).resolve().parents[1])
 if sys.path[:1] != [_ROOT]:
     sys.path.insert(0, _ROOT)
 # The development tools outside the packages (benchmarks/fidelity.py, figures.py) are
-# imported by name; appended, so that benchmarks/extraction.py does not hide the package.
+# imported by name; appended, so that benchmarks/agents.py does not hide the package.
 _BENCHMARKS = str(Path(_ROOT) / "benchmarks")
 if _BENCHMARKS not in sys.path:
     sys.path.append(_BENCHMARKS)

@@ -233,12 +233,18 @@ def build_graph(
     edge_list: list[tuple[int, int, np.ndarray]],
     map_info: MapInfo,
     direction_lookahead: int = 5,
+    direction_px: float | None = None,
+    octants: str = "first",
 ) -> TopoGraph:
     """Assemble a TopoGraph from vertex pixels and edge paths (u, v, path u->v).
 
-    Directions come from the bearing to the path pixel ``direction_lookahead``
-    steps out; a direction already taken at a vertex yields the nearest free
-    octant (ties clockwise). Vertices must have at most 8 edges.
+    Directions come from the bearing to the path pixel ``direction_px`` along the
+    path (its metric length; the far end if shorter), or, if that is None, the pixel
+    ``direction_lookahead`` steps out. Where two edges of a vertex fall in one
+    octant: ``octants="first"`` hands them out first come, first served (a direction
+    taken yields the nearest free octant, ties clockwise); ``"least-error"`` so that
+    the largest, then the total, angle error is least (:func:`assign_octants`).
+    Vertices must have at most 8 edges.
     """
     vertices = [Vertex(i, float(c), float(r)) for i, (c, r) in enumerate(positions)]
     # (bearing, edge index, end) per vertex, in edge order: directions are handed
@@ -251,7 +257,10 @@ def build_graph(
         edges.append(Edge(u, v, max(1, steps), length, -1, -1, path))
         for end, vid in ((0, u), (1, v)):
             p = path if end == 0 else path[::-1]
-            j = min(direction_lookahead, len(p) - 1)
+            if direction_px is None:
+                j = min(direction_lookahead, len(p) - 1)
+            else:
+                j = min(int(np.searchsorted(arc_lengths(p), direction_px)), len(p) - 1)
             origin = np.asarray(positions[vid], dtype=float)
             dcol, drow = (p[j] - origin) if j > 0 else (0.0, 0.0)
             if dcol == 0 and drow == 0:
@@ -264,10 +273,14 @@ def build_graph(
             raise ValueError(
                 f"vertex {vid} has {len(items)} edges; at most {MAX_DEGREE} fit the compass"
             )
-        taken: set[int] = set()
-        for angle, k, end in items:
-            octant = nearest_free_octant(angle, taken)
-            taken.add(octant)
+        if octants == "least-error":
+            chosen = assign_octants([angle for angle, _, _ in items])
+        else:
+            chosen, taken = [], set()
+            for angle, _, _ in items:
+                chosen.append(nearest_free_octant(angle, taken))
+                taken.add(chosen[-1])
+        for (_, k, end), octant in zip(items, chosen, strict=True):
             e = edges[k]
             other = e.v if end == 0 else e.u
             vertices[vid].neighbors.append(Neighbor(other, DIRECTIONS[octant], e.weight_px))
@@ -276,6 +289,36 @@ def build_graph(
             else:
                 e.slot_v = len(vertices[vid].neighbors) - 1
     return TopoGraph(vertices, edges, map_info)
+
+
+def _octant_gap(octant: int, angle: float) -> float:
+    return abs((octant * 45.0 - angle + 180.0) % 360.0 - 180.0)
+
+
+def assign_octants(angles: list[float]) -> list[int]:
+    """One distinct octant per bearing (degrees clockwise from N; at most 8): each its
+    nearest if those differ, else the assignment whose largest error is least, ties
+    broken by the least sum of squared errors, then by order. Exact: a search over the
+    sets of octants used (2^8 states)."""
+    nearest = [nearest_free_octant(a, ()) for a in angles]
+    if len(set(nearest)) == len(nearest):
+        return nearest
+    # best[mask]: (largest error, sum of squares, octants) for the first popcount(mask)
+    # bearings using exactly the octants in mask
+    best: dict[int, tuple[float, float, tuple[int, ...]]] = {0: (0.0, 0.0, ())}
+    for angle in angles:
+        nxt: dict[int, tuple[float, float, tuple[int, ...]]] = {}
+        for mask, (worst, total, chosen) in best.items():
+            for o in range(8):
+                if mask >> o & 1:
+                    continue
+                gap = _octant_gap(o, angle)
+                item = (max(worst, gap), total + gap * gap, (*chosen, o))
+                key = mask | 1 << o
+                if key not in nxt or item < nxt[key]:
+                    nxt[key] = item
+        best = nxt
+    return list(min(best.values())[2])
 
 
 def nearest_free_octant(angle: float, taken) -> int | None:

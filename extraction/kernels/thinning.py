@@ -2,7 +2,7 @@
 
 The thinning is inherently sequential (each removal changes its neighbours'
 simplicity), so it is a compiled loop over a priority order rather than a
-whole-frame vectorised pass; see benchmarks/extraction.py for the figures.
+whole-frame vectorised pass; see benchmarks/extraction_speed.py for the figures.
 All arrays are padded by one background pixel so neighbour access needs no
 bounds checks. Images are uint8 0/1, row-major, flattened index = r * w + c.
 """

@@ -15,11 +15,13 @@ def run(state: State) -> None:
     no free cell is left."""
     p = state.params.clean
     res = state.grid.info.resolution
-    classes = clean_specks(
-        state.grid.classes,
-        int(round(state.px(p.speck_area_m2 / res))),
-        int(round(state.px(p.hole_area_m2 / res))),
-    )
+    hole_px = int(round(state.px(p.hole_area_m2 / res)))
+    if p.speck_area_m2 is None:
+        unknown_px = int(round(np.pi * (2.0 * state.clearance_px) ** 2))
+        classes = clean_specks(state.grid.classes, 0, hole_px, unknown_speck_px=unknown_px)
+    else:
+        speck_px = int(round(state.px(p.speck_area_m2 / res)))
+        classes = clean_specks(state.grid.classes, speck_px, hole_px)
     if p.plug_diagonal_gaps:
         classes = plug_diagonal_gaps(classes)
     state.free = classes == FREE
@@ -29,18 +31,23 @@ def run(state: State) -> None:
     state.images["cleaned"] = classes
 
 
-def clean_specks(classes: np.ndarray, speck_area_px: int, hole_area_px: int) -> np.ndarray:
+def clean_specks(
+    classes: np.ndarray, speck_area_px: int, hole_area_px: int, unknown_speck_px: int = 0
+) -> np.ndarray:
     """Fill non-free specks and free holes smaller than the given areas (8-connected).
 
-    Specks (occupied or unknown blobs smaller than ``speck_area_px``) become FREE;
-    free holes smaller than ``hole_area_px`` become OCCUPIED. Returns a new array.
+    Specks (occupied or unknown blobs smaller than ``speck_area_px``, and blobs of
+    unknown cells only smaller than ``unknown_speck_px``) become FREE; free holes
+    smaller than ``hole_area_px`` become OCCUPIED. Returns a new array.
     """
     out = classes.copy()
-    if speck_area_px > 0:
+    if max(speck_area_px, unknown_speck_px) > 0:
         blocked = (classes != FREE).astype(np.uint8)
         n, labels, stats, _ = cv2.connectedComponentsWithStats(blocked, connectivity=8)
-        small = np.zeros(n, dtype=bool)
-        small[1:] = stats[1:, cv2.CC_STAT_AREA] < speck_area_px
+        area = stats[:, cv2.CC_STAT_AREA]
+        occupied = np.bincount(labels[classes == OCCUPIED], minlength=n) > 0
+        small = (area < speck_area_px) | (~occupied & (area < unknown_speck_px))
+        small[0] = False
         out[small[labels]] = FREE
     if hole_area_px > 0:
         free = (out == FREE).astype(np.uint8)

@@ -1,5 +1,6 @@
-"""Stage ``region``: the clearance map, obstacles bled by ``min_distance``, and the free
-region to skeletonise (the largest not touching the border, all, or the robot's)."""
+"""Stage ``region``: the clearance map, obstacles bled by the robot's clearance, the free
+region to skeletonise (the largest that is not the free space round a building, all, or
+the robot's), and cuts that keep the skeleton from looping round specks."""
 
 from __future__ import annotations
 
@@ -11,9 +12,16 @@ import numpy as np
 from ..errors import ExtractionError
 from ..state import Region, State
 
-# keep="largest" warns when the region it picks is this many times smaller than one that
-# touches the image border (the building itself, on a map cropped at its walls)
+#: a free region along this share of the image's outermost pixels or more is the free
+#: space round a building (a plan drawn white outside), not the building
+OUTSIDE_BORDER_SHARE = 0.3
+#: keep="largest" does not keep a region this many times smaller than one it passed
+#: over: it takes that one (with a warning), or fails with advice if that one runs along
+#: SURROUNDING_BORDER_SHARE of the image's outermost pixels (the space round a building)
 SMALL_REGION_RATIO = 10
+SURROUNDING_BORDER_SHARE = 0.9
+#: rounds of speck cuts (two specks cut to each other are one speck in the next round)
+CUT_ROUNDS = 4
 
 
 def run(state: State) -> None:
@@ -25,10 +33,19 @@ def run(state: State) -> None:
         state.robot_px = (int(round(float(c))), int(round(float(r))))
     # a robot location given with the default keep means its region
     keep = "robot" if (robot.loc is not None and p.keep == "largest") else p.keep
+    bleed = state.clearance_px
     try:
-        state.region = select_region(state.free, state.dist, p.min_distance, keep, state.robot_px)
+        region = select_region(state.free, state.dist, bleed, keep, state.robot_px)
     except ExtractionError as exc:
         raise ExtractionError(f"{state.name}: {exc}") from None
+    loop_m2 = 0.75 * (bleed * state.grid.info.resolution) ** 2
+    loop_m2 = loop_m2 if p.speck_loop_m2 is None else p.speck_loop_m2
+    loop_px = state.px(loop_m2 / state.grid.info.resolution)
+    if loop_px > 0:
+        blocked = region.crop((~state.free).astype(np.float32)) > 0
+        region = Region(cut_speck_loops(region.mask, blocked, loop_px), region.top, region.left)
+    state.region = region
+    state.images["region"] = region.uncrop(region.mask, state.free.shape)
 
 
 def clearance(free: np.ndarray) -> np.ndarray:
@@ -55,16 +72,21 @@ def select_region(
 ) -> Region:
     """Bleed obstacles by ``min_distance`` px and choose the free region(s) to skeletonise.
 
-    ``keep``: ``"largest"`` (largest region not touching the image border, or the
-    largest of all if every region touches it), ``"all"``, or ``"robot"`` (the
-    region containing ``robot_loc`` = (col, row), else the nearest one).
+    ``keep``: ``"largest"`` (the largest region that is not the free space round a
+    building, i.e. along less than ``OUTSIDE_BORDER_SHARE`` of the image's outermost
+    pixels; the largest of all if every region is; if that one is
+    ``SMALL_REGION_RATIO`` times smaller than one passed over, that one, with a
+    warning, or an ExtractionError with advice where it surrounds the map),
+    ``"all"``, or ``"robot"`` (the region containing ``robot_loc`` = (col, row), else
+    the nearest one).
     """
     usable = free & (dist > min_distance) if min_distance > 0 else free.copy()
     if not usable.any():
         raise ExtractionError(
             "no free space left"
             + (
-                f" after bleeding obstacles by min_distance={min_distance:g} px"
+                f" after bleeding obstacles by the robot's clearance ({min_distance:g} px: "
+                "robot_radius_m, or min_distance in cells)"
                 if min_distance
                 else ""
             )
@@ -86,25 +108,95 @@ def select_region(
                 k = int(np.argmin((rows - row) ** 2 + (cols - col) ** 2))
                 label = labels[rows[k], cols[k]]
         else:
-            x, y, bw, bh, area = (stats[1:, i] for i in range(5))
-            touches = (x == 0) | (y == 0) | (x + bw == w) | (y + bh == h)
-            candidates = np.where(~touches, area, -1)
-            if candidates.max() < 0:
-                candidates = area
-            label = 1 + int(np.argmax(candidates))
-            chosen_area, border_area = int(area[label - 1]), int(area[touches].max(initial=0))
-            if chosen_area * SMALL_REGION_RATIO < border_area:
-                warnings.warn(
-                    f"the largest free region that does not touch the image border has "
-                    f"{chosen_area} px, while one touching the border has {border_area} px; "
-                    "if that one is the building (a map cropped at its walls), set keep: all "
-                    "or robot_loc",
-                    UserWarning,
-                    stacklevel=2,
-                )
+            label = _largest_inside(labels, stats[1:, cv2.CC_STAT_AREA])
         chosen = labels == label
     rows = np.flatnonzero(chosen.any(axis=1))
     cols = np.flatnonzero(chosen.any(axis=0))
     top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
     mask = np.pad(chosen[top:bottom, left:right], 1)
     return Region(mask, int(top), int(left))
+
+
+def _largest_inside(labels: np.ndarray, area: np.ndarray) -> int:
+    """keep="largest"'s region label (see :func:`select_region`)."""
+    rim = np.concatenate([labels[0], labels[-1], labels[1:-1, 0], labels[1:-1, -1]])
+    share = np.bincount(rim, minlength=len(area) + 1)[1:] / len(rim)
+    outside = share >= OUTSIDE_BORDER_SHARE
+    candidates = np.where(~outside, area, -1)
+    if candidates.max() < 0:
+        candidates = area
+    label = 1 + int(np.argmax(candidates))
+    others = np.where(np.arange(len(area)) != label - 1, area, 0)
+    passed = 1 + int(np.argmax(others)) if len(area) > 1 else label
+    chosen, big = int(area[label - 1]), int(others.max(initial=0))
+    if chosen * SMALL_REGION_RATIO < big:
+        if share[passed - 1] >= SURROUNDING_BORDER_SHARE:
+            raise ExtractionError(
+                f"the largest free region inside the building has {chosen} px, while the "
+                f"free space round it has {big} px; is that the building? Set robot_loc: "
+                "[x, y] (a point inside it, in metres) or keep: all"
+            )
+        warnings.warn(
+            f"the largest free region that is not along the image border has {chosen} px, "
+            f"one along the border {big} px: taking that one (a map cropped at its walls); "
+            "set robot_loc: [x, y] or keep: all to choose",
+            UserWarning,
+            stacklevel=3,
+        )
+        return passed
+    return label
+
+
+def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -> np.ndarray:
+    """The padded region ``mask`` with a 4-connected cut from each small hole to the
+    nearest other non-region pixel, so that thinning does not loop round specks.
+
+    A hole is a 4-connected component of non-region pixels enclosed by the region
+    (the free space is 8-connected); it is small if fewer than ``max_area_px`` of its
+    pixels are ``blocked`` (the map's own non-free cells, not the bleeding round
+    them). The cut runs between the two nearest pixels of the hole and of another
+    non-region component, across the narrower gap, so the skeleton passes on the
+    wider side. Two specks cut to each other are one hole in the next round
+    (``CUT_ROUNDS``). Returns a new mask.
+    """
+    out = mask.copy()
+    for _ in range(CUT_ROUNDS):
+        n, comp = cv2.connectedComponents((~out).astype(np.uint8), connectivity=4)
+        outer = np.unique(np.concatenate([comp[0], comp[-1], comp[:, 0], comp[:, -1]]))
+        content = np.bincount(comp[blocked & ~out], minlength=n)
+        small = content < max_area_px
+        small[outer] = False
+        small[0] = False  # label 0 is the region itself
+        if not small.any():
+            break
+        # each region pixel's nearest non-region pixel, and that pixel's component
+        _, nearest = cv2.distanceTransformWithLabels(
+            out.astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+        )
+        zr, zc = np.nonzero(~out)
+        where = np.zeros(int(nearest.max()) + 1, dtype=np.int64)
+        where[nearest[zr, zc]] = np.arange(len(zr))
+        near = where[nearest]  # index into (zr, zc) per pixel
+        near_comp = comp[zr, zc][near]
+        pairs = []  # (hole, gap, hole-side pixel, other pixel) per candidate
+        for dr, dc in ((0, 1), (1, 0)):
+            a = (slice(0, out.shape[0] - dr), slice(0, out.shape[1] - dc))
+            b = (slice(dr, None), slice(dc, None))
+            ca, cb = near_comp[a], near_comp[b]
+            both = out[a] & out[b] & (ca != cb) & (small[ca] | small[cb])
+            ia, ib = near[a][both], near[b][both]
+            gap = np.hypot(zr[ia] - zr[ib], zc[ia] - zc[ib])
+            for side, other in ((ia, ib), (ib, ia)):
+                holes = comp[zr[side], zc[side]]
+                pick = small[holes]
+                pairs.append(np.stack([holes[pick], gap[pick], side[pick], other[pick]], axis=1))
+        pairs = np.vstack(pairs)
+        if not len(pairs):
+            break
+        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+        first = order[np.r_[True, np.diff(pairs[order, 0]) != 0]]
+        cut = np.zeros(out.shape, np.uint8)
+        for i, j in pairs[first][:, 2:].astype(np.int64):
+            cv2.line(cut, (int(zc[i]), int(zr[i])), (int(zc[j]), int(zr[j])), 1, 1, cv2.LINE_4)
+        out &= cut == 0
+    return out

@@ -1,12 +1,13 @@
-"""Stage ``spurs``: short dead-end branches pruned (EVG-THIN's ``pruning``: every dead
-end that is no exit)."""
+"""Stage ``spurs``: dead ends into unknown space (frontiers) cut back, short dead-end
+branches pruned (EVG-THIN's ``pruning``: every dead end that is no exit)."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
-from ..branches import Skeleton, erase, merge_through, pixels_in, renumber
-from ..load import UNKNOWN
+from ..branches import Branch, Skeleton, erase, merge_through, pixels_in, renumber
+from ..load import OCCUPIED, UNKNOWN
 from ..params import SpurParams
 from ..state import State
 
@@ -18,15 +19,125 @@ EXIT_REACH_PX = 2
 def run(state: State) -> None:
     """Replaces ``branches``; the pruned routes' pixels leave ``skeleton``."""
     p = state.params.spurs
-    state.branches, removed = prune_spurs(
-        state.branches,
-        state.dist,
-        state.px(p.min_m),
-        p.clearance_factor,
-        is_exit=exit_test(state.classes) if p.pruning else None,
-        max_rounds=p.max_rounds,
+    frontier = None if p.keep_frontiers else frontier_test(state.classes, state.dist)
+    guard = coverage_guard(
+        state.free,
+        state.px(p.frontier_cover_m),
+        state.px(p.frontier_area_m2 / state.grid.info.resolution),
     )
-    state.skeleton = erase(state.skeleton, removed)
+    # cutting a frontier back can leave a short spur, pruning one a new frontier
+    for _ in range(2 if frontier is not None else 1):
+        if frontier is not None:
+            state.branches, removed = trim_frontiers(state.branches, frontier, guard)
+            state.skeleton = erase(state.skeleton, removed)
+        state.branches, removed = prune_spurs(
+            state.branches,
+            state.dist,
+            state.px(p.min_m),
+            p.clearance_factor,
+            is_exit=exit_test(state.classes) if p.pruning else None,
+            max_rounds=p.max_rounds,
+        )
+        state.skeleton = erase(state.skeleton, removed)
+
+
+#: a pixel's surroundings are the square of half-side (its clearance + this, px): they
+#: reach the nearest non-free cells
+FRONTIER_REACH_PX = 2
+
+
+def frontier_test(classes: np.ndarray, dist: np.ndarray):
+    """A test of (k, 2) (col, row) route pixels: True where the non-free cells round the
+    pixel (a square reaching ``FRONTIER_REACH_PX`` past its clearance) are mostly
+    unknown rather than occupied: the map's edge, not a wall."""
+    h, w = classes.shape
+    unknown = cv2.integral((classes == UNKNOWN).astype(np.uint8))
+    occupied = cv2.integral((classes == OCCUPIED).astype(np.uint8))
+
+    def count(table: np.ndarray, r0, c0, r1, c1) -> np.ndarray:
+        return table[r1, c1] - table[r0, c1] - table[r1, c0] + table[r0, c0]
+
+    def is_frontier(pixels: np.ndarray) -> np.ndarray:
+        c, r = pixels[:, 0], pixels[:, 1]
+        k = np.ceil(dist[r, c]).astype(np.int64) + FRONTIER_REACH_PX
+        r0, c0 = np.clip(r - k, 0, h), np.clip(c - k, 0, w)
+        r1, c1 = np.clip(r + k + 1, 0, h), np.clip(c + k + 1, 0, w)
+        return count(unknown, r0, c0, r1, c1) > count(occupied, r0, c0, r1, c1)
+
+    return is_frontier
+
+
+def coverage_guard(free: np.ndarray, cover_px: float, max_area_px: float):
+    """A test of a cut: ``guard(removed, kept)`` is True if the free cells within
+    ``cover_px`` of the ``removed`` route pixels but farther from every ``kept`` pixel
+    are fewer than ``max_area_px`` (the cut leaves little free space unserved)."""
+    h, w = free.shape
+    reach = int(np.ceil(cover_px)) + 1
+
+    def allowed(removed: np.ndarray, kept: np.ndarray) -> bool:
+        lo = np.maximum(removed.min(axis=0) - reach, 0)
+        hi = np.minimum(removed.max(axis=0) + reach + 1, (w, h))
+        box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+        shape = (hi[1] - lo[1], hi[0] - lo[0])
+
+        def near(pixels: np.ndarray) -> np.ndarray:
+            inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
+            on = np.ones(shape, np.uint8)
+            on[pixels[inside, 1] - lo[1], pixels[inside, 0] - lo[0]] = 0
+            if on.all():
+                return np.zeros(shape, dtype=bool)
+            return cv2.distanceTransform(on, cv2.DIST_L2, 3) <= cover_px
+
+        lost = near(removed) & ~near(kept) & free[box]
+        return int(lost.sum()) < max_area_px
+
+    return allowed
+
+
+def trim_frontiers(sk: Skeleton, is_frontier, allowed=None) -> tuple[Skeleton, np.ndarray]:
+    """Cut every dead-end branch back from its tip to its first pixel that is no
+    frontier (``is_frontier`` on (k, 2) route pixels); a branch that is frontier all
+    along goes, and its junction, left with two branches, is merged through. A whole
+    component (both ends dead ends) stays. Returns the skeleton and the pixels removed."""
+    sk = sk.copy()
+    deg = sk.degrees()
+    keep = np.ones(len(sk.positions), dtype=bool)
+    removed: list[np.ndarray] = []
+    whole: list[int] = []
+    for i, b in enumerate(sk.branches):
+        if (deg[b.u] == 1) == (deg[b.v] == 1):
+            continue
+        tip = b.u if deg[b.u] == 1 else b.v
+        route = b.route_from(tip)  # tip -> junction
+        inland = np.flatnonzero(~is_frontier(route))
+        cut = int(inland[0]) if len(inland) else len(route)
+        if cut == 0:
+            continue
+        kept = route[cut:] if cut < len(route) else sk.vertex_pixels[b.other_end(tip)]
+        if allowed is not None and not allowed(route[:cut], kept):
+            continue  # the frontier serves free space nothing else reaches
+        if cut == len(route):
+            whole.append(i)
+            continue
+        removed.append(route[:cut])
+        rest = route[cut:]
+        sk.positions[tip] = (int(rest[0, 0]), int(rest[0, 1]))
+        sk.vertex_pixels[tip] = rest[:1]
+        sk.branches[i] = Branch(tip, b.other_end(tip), rest)
+    junctions = set()
+    for i in sorted(whole, reverse=True):
+        b = sk.branches.pop(i)
+        tip, other = (b.u, b.v) if deg[b.u] == 1 else (b.v, b.u)
+        keep[tip] = False
+        removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[other]])])
+        junctions.add(other)
+    deg = sk.degrees()
+    for j in sorted(junctions):
+        if deg[j] == 2:
+            merge_through(sk, j, keep)
+    if not removed:
+        return sk, np.zeros((0, 2), np.int64)
+    return renumber(sk, keep), np.vstack(removed)
 
 
 def exit_test(classes: np.ndarray):

@@ -346,7 +346,7 @@ def test_warnings_are_one_line_each(capfd, tmp_path):
     )
     assert code == 0 and len(stdout) == 1
     assert len(stderr) == 1 and stderr[0].startswith("topo-extract: warning: the largest free")
-    assert "keep: all" in stderr[0]
+    assert "keep: all" in stderr[0] and "taking that one" in stderr[0]
 
 
 def test_corrupt_png_body_gives_one_line(capfd, tmp_path):

@@ -26,6 +26,7 @@ STAGE_NAMES = [
     "vertices",
     "trace",
     "empty_loops",
+    "narrow",
     "spurs",
     "merge",
     "relocate",
@@ -50,7 +51,7 @@ def test_the_default_stages_and_one_timing_each():
     assert [s.name for s in STAGES] == STAGE_NAMES == Pipeline().names()
     ex = t_map()
     assert list(ex.timings) == [*STAGE_NAMES, "total"]
-    assert list(ex.stages) == ["classes", "cleaned", "thinned", "skeleton"]
+    assert list(ex.stages) == ["classes", "cleaned", "region", "thinned", "skeleton"]
     assert ex.stages["skeleton"] is ex.skeleton
 
 
@@ -86,7 +87,7 @@ def test_stage_names_are_checked():
     with pytest.raises(ValueError, match=r"no stage 'relocat'; did you mean 'relocate'\?"):
         Pipeline().replace("relocat", lambda state: None)
     with pytest.raises(ValueError, match="spurs repeated"):
-        Pipeline([*STAGES, STAGES[8]])
+        Pipeline([*STAGES, next(s for s in STAGES if s.name == "spurs")])
     with pytest.raises(ValueError, match="left no graph"):
         t_map(stages=Pipeline().without("graph"))
 

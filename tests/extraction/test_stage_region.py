@@ -98,25 +98,32 @@ def test_select_region_largest_not_touching_border():
     assert not region.mask[[0, -1], :].any() and not region.mask[:, [0, -1]].any()
 
 
-def test_select_region_falls_back_to_largest_touching_border():
+def test_select_region_passes_over_the_free_space_along_the_border():
     free = np.zeros((10, 12), dtype=bool)
-    free[0:3, :] = True  # 36 px, touches the border
-    free[5:10, 0:4] = True  # 20 px, touches the border
+    free[0:3, :] = True  # 36 px, along 18 of the 40 outermost pixels (>= 30 %)
+    free[5:10, 0:4] = True  # 20 px, along 9 of them
     region = select_region(free, clearance(free))
-    assert (region.top, region.left) == (0, 0)
-    assert region.mask.shape == (5, 14)
-    assert region.mask[1:-1, 1:-1].all()
+    assert (region.top, region.left, region.mask.sum()) == (5, 0, 20)
 
 
-def test_select_region_warns_when_it_skips_a_much_larger_border_region():
-    """A map cropped at the building's walls: the building touches the border, and the
-    default rule takes the largest region that does not, here a 4 px pocket; it says so."""
+def test_select_region_falls_back_to_the_largest_when_all_run_along_the_border():
+    free = np.zeros((10, 12), dtype=bool)
+    free[0:3, :] = True  # 36 px
+    free[5:10, :] = True  # 60 px
+    region = select_region(free, clearance(free))
+    assert (region.top, region.left, region.mask.sum()) == (5, 0, 60)
+
+
+def test_select_region_takes_the_building_of_a_map_cropped_at_its_walls():
+    """A map cropped at the building's walls: the building runs along the border, and the
+    largest region that does not is a 4 px pocket; the building is taken, with a warning."""
     free = np.zeros((30, 30), dtype=bool)
     free[0:20, 0:30] = True  # the building, cut by the image border: 600 px
     free[24:26, 4:6] = True  # a closed pocket: 4 px
-    with pytest.warns(UserWarning, match=r"has 4 px, while one touching the border has 600 px"):
+    with pytest.warns(UserWarning, match=r"has 4 px, one along the border 600 px: taking"):
         region = select_region(free, clearance(free))
-    assert (region.top, region.left) == (24, 4)
+    assert (region.top, region.left) == (0, 0)
+    assert region.mask.sum() == 600
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         select_region(free, clearance(free), keep="all")

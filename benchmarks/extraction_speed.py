@@ -5,7 +5,7 @@ next to the median time of ``skimage.morphology.skeletonize`` on the free mask
 (pixels >= 250 of the whole image) measured in the same run, and the ratio.
 Target (issue 2): on DIAG_floor1 + broughton together, ratio <= 1.0.
 
-    python benchmarks/extraction.py [--repeat 7] [--anchors DIR]
+    python benchmarks/extraction_speed.py [--repeat 7] [--anchors DIR]
 
 ``--anchors``: patrolling_sim's anchor folder, by default ``anchors/patrolling_sim`` under
 the data root (``shared`` beside the checkout).
@@ -15,19 +15,15 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
-# This file shares its name with the package: keep its own folder off the import path.
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
+import cv2
+import numpy as np
+from skimage.morphology import skeletonize
 
-import cv2  # noqa: E402
-import numpy as np  # noqa: E402
-from skimage.morphology import skeletonize  # noqa: E402
-
-from extraction import extract  # noqa: E402
-from topo_base.data import anchors_dir  # noqa: E402
+from extraction import extract
+from topo_base.data import anchors_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = [

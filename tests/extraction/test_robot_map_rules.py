@@ -1,0 +1,174 @@
+"""The rules for robot maps (configs/robot_map.yaml), each on a small hand-built map
+(0.05 m/px, robot radius 0.2 m = 4 px): the region of a map cropped at its walls,
+specks, dotted walls, frontiers, racks with free cells inside, narrow gaps, octants."""
+
+from __future__ import annotations
+
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from extraction import ExtractionError
+from extraction import extract as extract_with
+from extraction.graph.model import assign_octants
+from extraction.quality import graph_quality
+
+FREE, OCC, UNK = 254, 0, 205
+ROBOT_MAP = Path(__file__).resolve().parents[2] / "configs" / "robot_map.yaml"
+extract = partial(extract_with, config=ROBOT_MAP)
+
+
+def canvas(h: int, w: int, fill: int = UNK) -> np.ndarray:
+    return np.full((h, w), fill, dtype=np.uint8)
+
+
+def ring_building(h=120, w=200, wall=3, margin=6) -> np.ndarray:
+    """A free rectangle inside a wall, unknown outside."""
+    img = canvas(h, w)
+    img[margin : h - margin, margin : w - margin] = OCC
+    img[margin + wall : h - margin - wall, margin + wall : w - margin - wall] = FREE
+    return img
+
+
+def vertices_in(graph, rows: slice, cols: slice) -> int:
+    pos = graph.positions_px()
+    c, r = pos[:, 0], pos[:, 1]
+    return int(np.sum((r >= rows.start) & (r < rows.stop) & (c >= cols.start) & (c < cols.stop)))
+
+
+def test_a_map_cropped_at_its_walls_gives_the_building():
+    # the building of a ring corridor round a block, cropped at its outer wall, with
+    # gaps in the wall where the free space touches the image border
+    img = np.full((100, 160), OCC, np.uint8)
+    img[2:-2, 2:-2] = FREE
+    img[30:70, 40:120] = OCC  # the block
+    img[0:2, 70:73] = FREE  # gaps in the cropped wall
+    img[-2:, 20:22] = FREE
+    img[45:47, 0:2] = FREE
+    ex = extract(img)
+    q = graph_quality(ex)
+    assert q.vertices >= 2 and q.components == 1 and q.isolated == 0
+    assert q.border_vertices == 0 and q.uncovered_share == 0.0
+    # the ring round the block: a cycle
+    assert ex.graph.n_edges >= ex.graph.n_vertices
+
+
+def test_free_space_round_a_plan_is_not_the_building():
+    img = np.full((140, 220), FREE, np.uint8)  # a plan drawn white outside
+    img[20:120, 20:200] = OCC
+    img[24:116, 24:196] = FREE
+    img[60:80, 60:160] = OCC
+    ex = extract(img)
+    pos = ex.graph.positions_px()
+    assert len(pos) >= 2 and ex.graph.n_edges >= ex.graph.n_vertices  # the ring
+    assert pos[:, 0].min() > 24 and pos[:, 1].min() > 24  # all inside the building
+
+
+def test_a_tiny_region_next_to_a_big_one_fails_with_advice():
+    img = np.full((200, 200), FREE, np.uint8)  # free round a tiny walled box
+    img[90:110, 90:110] = OCC
+    img[93:107, 93:107] = FREE
+    with pytest.raises(ExtractionError, match="robot_loc"):
+        extract(img)
+
+
+def test_a_speck_in_a_corridor_makes_no_loop_and_keeps_clearance():
+    img = ring_building(60, 200)
+    img[30, 100] = OCC  # one occupied cell in the corridor (a chair leg)
+    ex = extract(img)
+    assert ex.graph.n_edges == ex.graph.n_vertices - 1  # a tree: no loop round it
+    assert graph_quality(ex).min_clearance_m >= 0.2 - 1e-9
+
+
+def test_a_pillar_keeps_its_loop():
+    img = ring_building(100, 100)
+    img[44:56, 44:56] = OCC  # 0.6 m pillar in a 4 m room
+    ex = extract(img)
+    assert ex.graph.n_edges >= ex.graph.n_vertices  # a cycle round it
+
+
+def test_a_dotted_wall_is_a_wall():
+    # two corridors, one above the other, parted by a wall with 2-px gaps, joined by a
+    # door at the east end
+    img = ring_building(80, 200)
+    img[38:41, 9:191] = OCC
+    img[38:41, 20:150:8] = FREE  # dots: gaps of 2 px every 8
+    img[38:41, 21:150:8] = FREE
+    img[38:41, 170:185] = FREE  # the door (0.75 m)
+    ex = extract(img)
+    for e in ex.graph.edges:
+        crossing = (e.path[:, 1] >= 38) & (e.path[:, 1] <= 40) & (e.path[:, 0] < 160)
+        assert not crossing.any()
+
+
+def test_a_frontier_spur_is_cut_back_unless_kept():
+    # a corridor whose west end runs out into unknown space (the map's edge)
+    img = canvas(100, 220)
+    img[20:40, 60:200] = FREE
+    img[17:20, 100:203] = OCC
+    img[40:43, 100:203] = OCC
+    img[17:43, 200:203] = OCC
+    img[40:97, 137:163] = OCC  # a room off the corridor: a junction
+    img[40:94, 140:160] = FREE
+    img[20:40, 44:60] = FREE  # unknown all round this part
+    ex = extract(img)
+    assert vertices_in(ex.graph, slice(0, 100), slice(0, 60)) == 0
+    assert graph_quality(ex).isolated == 0
+    kept = extract(img, keep_frontiers=True)
+    assert vertices_in(kept.graph, slice(0, 100), slice(0, 60)) >= 1
+
+
+def test_no_vertex_inside_a_rack_with_free_cells():
+    # a hall with a rack: a dotted outline round free cells
+    img = ring_building(140, 200)
+    img[50:90, 70:130] = OCC
+    img[52:88, 72:128] = FREE
+    img[50, 72:128:4] = FREE  # dotted top edge (1-px gaps)
+    ex = extract(img)
+    assert vertices_in(ex.graph, slice(50, 90), slice(70, 130)) == 0
+    for e in ex.graph.edges:
+        inside = (e.path[:, 1] > 51) & (e.path[:, 1] < 89) & (e.path[:, 0] > 71)
+        assert not (inside & (e.path[:, 0] < 129)).any()
+
+
+def test_a_narrow_gap_beside_a_wide_passage_is_dropped():
+    # two rooms joined by a wide door and by a gap the robot barely fits (0.45 m)
+    img = ring_building(80, 200)
+    img[9:71, 98:102] = OCC
+    img[20:40, 98:102] = FREE  # 1 m door
+    img[55:64, 98:102] = FREE  # 0.45 m gap
+    ex = extract(img)
+    through = [
+        e
+        for e in ex.graph.edges
+        if ((e.path[:, 1] >= 55) & (e.path[:, 1] < 64) & (e.path[:, 0] == 100)).any()
+    ]
+    assert not through
+    assert ex.graph.n_components() == 1
+    wide = extract(img, narrow={"clearance_factor": 0})
+    assert any(
+        ((e.path[:, 1] >= 55) & (e.path[:, 1] < 64) & (e.path[:, 0] == 100)).any()
+        for e in wide.graph.edges
+    )
+
+
+@pytest.mark.parametrize(
+    ("angles", "octants"),
+    [
+        ([0.0, 90.0, 180.0], [0, 2, 4]),  # distinct: each its nearest
+        ([0.0, 10.0, 90.0], [0, 1, 2]),  # a clash: the least largest error
+        ([350.0, 5.0, 180.0], [7, 0, 4]),
+        ([45.0 * i + 20.0 for i in range(8)], [0, 1, 2, 3, 4, 5, 6, 7]),
+    ],
+)
+def test_octants_are_assigned_with_the_least_largest_error(angles, octants):
+    assert assign_octants(angles) == octants
+
+
+def test_directions_follow_the_route_half_a_metre_out():
+    img = ring_building(120, 120)
+    img[30:90, 30:90] = OCC
+    q = graph_quality(extract(img))
+    assert q.direction_worst_deg <= 22.5 and q.direction_good_share == 1.0
