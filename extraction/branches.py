@@ -140,6 +140,43 @@ def merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
     keep[vid] = False
 
 
+def dead_end_sides(b: Branch, deg: np.ndarray) -> tuple[int, int]:
+    """(tip, junction) of dead-end branch ``b``: its end of degree 1 and the other."""
+    return (b.u, b.v) if deg[b.u] == 1 else (b.v, b.u)
+
+
+def spurs_to_drop(sk: Skeleton, by_junction: dict[int, list[int]], deg: np.ndarray) -> list[int]:
+    """The dead-end branches to drop, given the candidates grouped by the junction they
+    hang from: all of a fork's candidates go together (a corridor end's two corner
+    spurs), but a junction keeps at least one branch (its longest candidate)."""
+    drop: list[int] = []
+    for junction, spurs in by_junction.items():
+        if len(spurs) >= deg[junction]:
+            spurs = sorted(spurs, key=lambda i: sk.branches[i].length)[:-1]
+        drop.extend(spurs)
+    return drop
+
+
+def drop_dead_ends(sk: Skeleton, drop: list[int], deg: np.ndarray, keep: np.ndarray) -> list:
+    """Remove the dead-end branches ``drop`` (indices; ``deg`` the degrees before) from
+    working copy ``sk`` in place, clear their tips in ``keep``, and merge through each
+    junction left with two branches. Returns the removed route pixels, one (k, 2)
+    array per branch (a junction's own cluster pixels stay)."""
+    removed: list[np.ndarray] = []
+    junctions = []
+    for i in sorted(drop, reverse=True):
+        b = sk.branches.pop(i)
+        tip, junction = dead_end_sides(b, deg)
+        keep[tip] = False
+        removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[junction]])])
+        junctions.append(junction)
+    deg = sk.degrees()
+    for j in set(junctions):
+        if deg[j] == 2:
+            merge_through(sk, j, keep)
+    return removed
+
+
 def renumber(sk: Skeleton, keep: np.ndarray) -> Skeleton:
     new_id = np.cumsum(keep) - 1
     positions = [p for p, k in zip(sk.positions, keep, strict=True) if k]

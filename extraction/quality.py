@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from .graph import DIRECTION_INDEX, TopoGraph, arc_lengths
+from .graph.model import bearing_angle, octant_gap
 from .load import FREE, OCCUPIED
 
 
@@ -56,9 +57,8 @@ def direction_errors(graph: TopoGraph, along_px: float) -> np.ndarray:
             dc, dr = float(route[k, 0]) - v.col, float(route[k, 1]) - v.row
             if dc == 0 and dr == 0:
                 continue
-            bearing = math.degrees(math.atan2(dc, -dr)) % 360.0
-            listed = 45.0 * DIRECTION_INDEX[v.neighbors[slot].direction]
-            errors.append(abs((bearing - listed + 180.0) % 360.0 - 180.0))
+            listed = DIRECTION_INDEX[v.neighbors[slot].direction]
+            errors.append(octant_gap(listed, bearing_angle(dc, dr)))
     return np.asarray(errors, dtype=float)
 
 

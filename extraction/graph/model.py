@@ -291,7 +291,8 @@ def build_graph(
     return TopoGraph(vertices, edges, map_info)
 
 
-def _octant_gap(octant: int, angle: float) -> float:
+def octant_gap(octant: int, angle: float) -> float:
+    """Degrees between octant ``octant``'s centre (0 = N, clockwise) and ``angle``."""
     return abs((octant * 45.0 - angle + 180.0) % 360.0 - 180.0)
 
 
@@ -312,7 +313,7 @@ def assign_octants(angles: list[float]) -> list[int]:
             for o in range(8):
                 if mask >> o & 1:
                     continue
-                gap = _octant_gap(o, angle)
+                gap = octant_gap(o, angle)
                 item = (max(worst, gap), total + gap * gap, (*chosen, o))
                 key = mask | 1 << o
                 if key not in nxt or item < nxt[key]:
@@ -329,7 +330,7 @@ def nearest_free_octant(angle: float, taken) -> int | None:
     for o in range(8):
         if o in taken:
             continue
-        gap = abs((o * 45.0 - angle + 180.0) % 360.0 - 180.0)
+        gap = octant_gap(o, angle)
         # ties: prefer the clockwise one (larger angle modulo wrap)
         clockwise = ((o * 45.0 - angle) % 360.0) < 180.0
         key = gap - (1e-9 if clockwise else 0.0)

@@ -6,7 +6,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..branches import Skeleton, erase, merge_through, pixels_in, renumber
+from ..branches import (
+    Skeleton,
+    dead_end_sides,
+    drop_dead_ends,
+    erase,
+    merge_through,
+    pixels_in,
+    renumber,
+    spurs_to_drop,
+)
 from ..state import State
 
 
@@ -19,23 +28,22 @@ def run(state: State) -> None:
     state.skeleton = erase(state.skeleton, removed)
 
 
-def _connected_without(n: int, ends: list[tuple[int, int]], skip: int) -> bool:
-    """True if the ends of branch ``skip`` are still joined by the other branches."""
-    adjacency: list[list[int]] = [[] for _ in range(n)]
-    for i, (u, v) in enumerate(ends):
-        if i != skip and u != v:
-            adjacency[u].append(v)
-            adjacency[v].append(u)
-    start, goal = ends[skip]
+def _joined_without(adjacency: list[list[tuple[int, int]]], start: int, goal: int, gone) -> bool:
+    """True if ``start`` and ``goal`` are joined by branches not in ``gone``
+    (``adjacency[v]``: (neighbour, branch index) per branch leaving v)."""
+    if start == goal:
+        return True
     seen, stack = {start}, [start]
     while stack:
-        for q in adjacency[stack.pop()]:
+        for q, k in adjacency[stack.pop()]:
+            if k in gone:
+                continue
             if q == goal:
                 return True
             if q not in seen:
                 seen.add(q)
                 stack.append(q)
-    return start == goal
+    return False
 
 
 def drop_narrow_loops(
@@ -50,15 +58,22 @@ def drop_narrow_loops(
     sk = sk.copy()
     narrowest = [float(dist[b.path[:, 1], b.path[:, 0]].min()) for b in sk.branches]
     order = [i for i in np.argsort(narrowest, kind="stable") if narrowest[i] < max_clearance_px]
+    adjacency: list[list[tuple[int, int]]] = [[] for _ in sk.positions]
+    for k, b in enumerate(sk.branches):
+        if b.u != b.v:
+            adjacency[b.u].append((b.v, k))
+            adjacency[b.v].append((b.u, k))
     dropped: list[int] = []
-    ends = [(b.u, b.v) for b in sk.branches]
-    for i in order:
-        if _connected_without(len(sk.positions), ends, int(i)):
-            dropped.append(int(i))
-            ends[int(i)] = (ends[int(i)][0], ends[int(i)][0])  # gone: a loop joins nothing
+    gone: set[int] = set()
+    for i in map(int, order):
+        b = sk.branches[i]
+        gone.add(i)  # tried without it: kept only if its ends fall apart
+        if _joined_without(adjacency, b.u, b.v, gone):
+            dropped.append(i)
+        else:
+            gone.discard(i)
     if not dropped:
         return sk, np.zeros((0, 2), np.int64)
-    gone = set(dropped)
     removed_paths = [sk.branches[i].path for i in dropped]
     touched = {v for i in dropped for v in (sk.branches[i].u, sk.branches[i].v)}
     sk.branches = [b for i, b in enumerate(sk.branches) if i not in gone]
@@ -94,25 +109,11 @@ def drop_narrow_dead_ends(
             if (deg[b.u] == 1) == (deg[b.v] == 1):
                 continue
             if np.median(dist[b.path[:, 1], b.path[:, 0]]) < max_clearance_px:
-                by_junction.setdefault(b.v if deg[b.u] == 1 else b.u, []).append(i)
-        drop = []
-        for junction, spurs in by_junction.items():
-            if len(spurs) >= deg[junction]:
-                spurs = sorted(spurs, key=lambda i: sk.branches[i].length)[:-1]
-            drop.extend(spurs)
+                by_junction.setdefault(dead_end_sides(b, deg)[1], []).append(i)
+        drop = spurs_to_drop(sk, by_junction, deg)
         if not drop:
             break
-        junctions = set()
-        for i in sorted(drop, reverse=True):
-            b = sk.branches.pop(i)
-            tip, other = (b.u, b.v) if deg[b.u] == 1 else (b.v, b.u)
-            keep[tip] = False
-            removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[other]])])
-            junctions.add(other)
-        deg = sk.degrees()
-        for j in sorted(junctions):
-            if deg[j] == 2:
-                merge_through(sk, j, keep)
+        removed.extend(drop_dead_ends(sk, drop, deg, keep))
     if not removed:
         return sk, np.zeros((0, 2), np.int64)
     return renumber(sk, keep), np.vstack(removed)

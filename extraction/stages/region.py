@@ -117,9 +117,14 @@ def select_region(
     return Region(mask, int(top), int(left))
 
 
+def outermost(image: np.ndarray) -> np.ndarray:
+    """The image's outermost pixels, each once (top and bottom rows, then the sides)."""
+    return np.concatenate([image[0], image[-1], image[1:-1, 0], image[1:-1, -1]])
+
+
 def _largest_inside(labels: np.ndarray, area: np.ndarray) -> int:
     """keep="largest"'s region label (see :func:`select_region`)."""
-    rim = np.concatenate([labels[0], labels[-1], labels[1:-1, 0], labels[1:-1, -1]])
+    rim = outermost(labels)
     share = np.bincount(rim, minlength=len(area) + 1)[1:] / len(rim)
     outside = share >= OUTSIDE_BORDER_SHARE
     candidates = np.where(~outside, area, -1)
@@ -162,7 +167,7 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
     out = mask.copy()
     for _ in range(CUT_ROUNDS):
         n, comp = cv2.connectedComponents((~out).astype(np.uint8), connectivity=4)
-        outer = np.unique(np.concatenate([comp[0], comp[-1], comp[:, 0], comp[:, -1]]))
+        outer = np.unique(outermost(comp))
         content = np.bincount(comp[blocked & ~out], minlength=n)
         small = content < max_area_px
         small[outer] = False

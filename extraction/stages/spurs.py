@@ -6,7 +6,16 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from ..branches import Branch, Skeleton, erase, merge_through, pixels_in, renumber
+from ..branches import (
+    Branch,
+    Skeleton,
+    dead_end_sides,
+    drop_dead_ends,
+    erase,
+    pixels_in,
+    renumber,
+    spurs_to_drop,
+)
 from ..load import OCCUPIED, UNKNOWN
 from ..params import SpurParams
 from ..state import State
@@ -107,13 +116,13 @@ def trim_frontiers(sk: Skeleton, is_frontier, allowed=None) -> tuple[Skeleton, n
     for i, b in enumerate(sk.branches):
         if (deg[b.u] == 1) == (deg[b.v] == 1):
             continue
-        tip = b.u if deg[b.u] == 1 else b.v
+        tip, junction = dead_end_sides(b, deg)
         route = b.route_from(tip)  # tip -> junction
         inland = np.flatnonzero(~is_frontier(route))
         cut = int(inland[0]) if len(inland) else len(route)
         if cut == 0:
             continue
-        kept = route[cut:] if cut < len(route) else sk.vertex_pixels[b.other_end(tip)]
+        kept = route[cut:] if cut < len(route) else sk.vertex_pixels[junction]
         if allowed is not None and not allowed(route[:cut], kept):
             continue  # the frontier serves free space nothing else reaches
         if cut == len(route):
@@ -123,18 +132,8 @@ def trim_frontiers(sk: Skeleton, is_frontier, allowed=None) -> tuple[Skeleton, n
         rest = route[cut:]
         sk.positions[tip] = (int(rest[0, 0]), int(rest[0, 1]))
         sk.vertex_pixels[tip] = rest[:1]
-        sk.branches[i] = Branch(tip, b.other_end(tip), rest)
-    junctions = set()
-    for i in sorted(whole, reverse=True):
-        b = sk.branches.pop(i)
-        tip, other = (b.u, b.v) if deg[b.u] == 1 else (b.v, b.u)
-        keep[tip] = False
-        removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[other]])])
-        junctions.add(other)
-    deg = sk.degrees()
-    for j in sorted(junctions):
-        if deg[j] == 2:
-            merge_through(sk, j, keep)
+        sk.branches[i] = Branch(tip, junction, rest)
+    removed.extend(drop_dead_ends(sk, whole, deg, keep))
     if not removed:
         return sk, np.zeros((0, 2), np.int64)
     return renumber(sk, keep), np.vstack(removed)
@@ -184,7 +183,7 @@ def prune_spurs(
             du, dv = deg[b.u], deg[b.v]
             if (du == 1) == (dv == 1):
                 continue
-            end, junction = (b.u, b.v) if du == 1 else (b.v, b.u)
+            end, junction = dead_end_sides(b, deg)
             c, r = sk.positions[junction]
             limit = max(min_length_px, clearance_factor * float(dist[r, c]))
             short = b.length < limit
@@ -192,27 +191,10 @@ def prune_spurs(
                 short = short or not is_exit(sk.positions[end])
             if short:
                 by_junction.setdefault(junction, []).append(i)
-        drop: list[int] = []
-        for junction, spurs in by_junction.items():
-            # all of a fork's short spurs go together (a corridor end's two corner
-            # spurs), but a junction keeps at least one branch
-            if len(spurs) >= deg[junction]:
-                spurs = sorted(spurs, key=lambda i: sk.branches[i].length)[:-1]
-            drop.extend(spurs)
+        drop = spurs_to_drop(sk, by_junction, deg)
         if not drop:
             break
-        junctions = []
-        for i in sorted(drop, reverse=True):
-            b = sk.branches.pop(i)
-            end = b.u if deg[b.u] == 1 else b.v
-            junction = b.v if end == b.u else b.u
-            keep[end] = False
-            removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[junction]])])
-            junctions.append(junction)
-        deg = sk.degrees()
-        for j in set(junctions):
-            if deg[j] == 2:
-                merge_through(sk, j, keep)
+        removed.extend(drop_dead_ends(sk, drop, deg, keep))
     # A junction merged away (or pruned) leaves the pixels of its cluster that no route
     # passes through any more.
     gone = np.flatnonzero(~keep)
