@@ -177,6 +177,34 @@ def drop_dead_ends(sk: Skeleton, drop: list[int], deg: np.ndarray, keep: np.ndar
     return removed
 
 
+def dead_end_branches(sk: Skeleton, deg: np.ndarray):
+    """(index, branch, tip, junction) of every branch with exactly one end of degree 1."""
+    for i, b in enumerate(sk.branches):
+        if (deg[b.u] == 1) != (deg[b.v] == 1):
+            yield (i, b, *dead_end_sides(b, deg))
+
+
+def prune_rounds(sk: Skeleton, candidate, max_rounds: int) -> tuple[Skeleton, np.ndarray, list]:
+    """Drop dead-end branches round after round (at most ``max_rounds``, until a round
+    drops none): ``candidate(branch, tip, junction)`` says which may go, and
+    :func:`spurs_to_drop` and :func:`drop_dead_ends` do the rest. Returns the working
+    copy (not renumbered), its ``keep`` flags and the removed route pixels."""
+    sk = sk.copy()  # a working copy: its branch list is edited below
+    keep = np.ones(len(sk.positions), dtype=bool)
+    removed: list[np.ndarray] = []
+    for _ in range(max_rounds):
+        deg = sk.degrees()
+        by_junction: dict[int, list[int]] = {}
+        for i, b, tip, junction in dead_end_branches(sk, deg):
+            if candidate(b, tip, junction):
+                by_junction.setdefault(junction, []).append(i)
+        drop = spurs_to_drop(sk, by_junction, deg)
+        if not drop:
+            break
+        removed.extend(drop_dead_ends(sk, drop, deg, keep))
+    return sk, keep, removed
+
+
 def renumber(sk: Skeleton, keep: np.ndarray) -> Skeleton:
     new_id = np.cumsum(keep) - 1
     positions = [p for p, k in zip(sk.positions, keep, strict=True) if k]

@@ -6,16 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..branches import (
-    Skeleton,
-    dead_end_sides,
-    drop_dead_ends,
-    erase,
-    merge_through,
-    pixels_in,
-    renumber,
-    spurs_to_drop,
-)
+from ..branches import Skeleton, erase, merge_through, pixels_in, prune_rounds, renumber
 from ..state import State
 
 
@@ -99,21 +90,11 @@ def drop_narrow_dead_ends(
     stays. Returns the skeleton and the pixels removed."""
     if max_clearance_px <= 0:
         return sk, np.zeros((0, 2), np.int64)
-    sk = sk.copy()
-    keep = np.ones(len(sk.positions), dtype=bool)
-    removed: list[np.ndarray] = []
-    for _ in range(max_rounds):
-        deg = sk.degrees()
-        by_junction: dict[int, list[int]] = {}
-        for i, b in enumerate(sk.branches):
-            if (deg[b.u] == 1) == (deg[b.v] == 1):
-                continue
-            if np.median(dist[b.path[:, 1], b.path[:, 0]]) < max_clearance_px:
-                by_junction.setdefault(dead_end_sides(b, deg)[1], []).append(i)
-        drop = spurs_to_drop(sk, by_junction, deg)
-        if not drop:
-            break
-        removed.extend(drop_dead_ends(sk, drop, deg, keep))
+
+    def narrow(b, tip: int, junction: int) -> bool:
+        return bool(np.median(dist[b.path[:, 1], b.path[:, 0]]) < max_clearance_px)
+
+    sk, keep, removed = prune_rounds(sk, narrow, max_rounds)
     if not removed:
         return sk, np.zeros((0, 2), np.int64)
     return renumber(sk, keep), np.vstack(removed)

@@ -9,12 +9,12 @@ import numpy as np
 from ..branches import (
     Branch,
     Skeleton,
-    dead_end_sides,
+    dead_end_branches,
     drop_dead_ends,
     erase,
     pixels_in,
+    prune_rounds,
     renumber,
-    spurs_to_drop,
 )
 from ..load import OCCUPIED, UNKNOWN
 from ..params import SpurParams
@@ -113,10 +113,7 @@ def trim_frontiers(sk: Skeleton, is_frontier, allowed=None) -> tuple[Skeleton, n
     keep = np.ones(len(sk.positions), dtype=bool)
     removed: list[np.ndarray] = []
     whole: list[int] = []
-    for i, b in enumerate(sk.branches):
-        if (deg[b.u] == 1) == (deg[b.v] == 1):
-            continue
-        tip, junction = dead_end_sides(b, deg)
+    for i, b, tip, junction in dead_end_branches(sk, deg):
         route = b.route_from(tip)  # tip -> junction
         inland = np.flatnonzero(~is_frontier(route))
         cut = int(inland[0]) if len(inland) else len(route)
@@ -172,29 +169,14 @@ def prune_spurs(
     repeats (a junction left with one branch is a dead end then) up to
     ``max_rounds`` times. Returns the new skeleton and the pixels removed (k, 2).
     """
-    sk = sk.copy()  # a working copy: its branch list is edited below
-    keep = np.ones(len(sk.positions), dtype=bool)
-    removed: list[np.ndarray] = []
-    for _ in range(max_rounds):
-        deg = sk.degrees()
-        # short dead-end branches, grouped by the junction they hang from
-        by_junction: dict[int, list[int]] = {}
-        for i, b in enumerate(sk.branches):
-            du, dv = deg[b.u], deg[b.v]
-            if (du == 1) == (dv == 1):
-                continue
-            end, junction = dead_end_sides(b, deg)
-            c, r = sk.positions[junction]
-            limit = max(min_length_px, clearance_factor * float(dist[r, c]))
-            short = b.length < limit
-            if is_exit is not None:
-                short = short or not is_exit(sk.positions[end])
-            if short:
-                by_junction.setdefault(junction, []).append(i)
-        drop = spurs_to_drop(sk, by_junction, deg)
-        if not drop:
-            break
-        removed.extend(drop_dead_ends(sk, drop, deg, keep))
+    positions = sk.positions
+
+    def short(b, end: int, junction: int) -> bool:
+        c, r = positions[junction]
+        limit = max(min_length_px, clearance_factor * float(dist[r, c]))
+        return b.length < limit or (is_exit is not None and not is_exit(positions[end]))
+
+    sk, keep, removed = prune_rounds(sk, short, max_rounds)
     # A junction merged away (or pruned) leaves the pixels of its cluster that no route
     # passes through any more.
     gone = np.flatnonzero(~keep)
