@@ -118,12 +118,8 @@ def main(argv: list[str] | None = None) -> int:
             ex = extract(case.source, args.config, **case.params)
         raw = load_map(case.source, **case.params).classes
         q = graph_quality(ex, raw)
-        region = ex.params.region
-        clearance_m = (
-            region.min_distance * ex.graph.map.resolution
-            if region.min_distance is not None
-            else (region.robot_radius_m or 0.0)
-        )
+        res = ex.graph.map.resolution
+        clearance_m = ex.params.region.clearance_px(res) * res
         print(
             f"{case.name}: {q.vertices} vertices, {q.edges} edges, "
             f"{ex.timings['total'] * 1000:.0f} ms"

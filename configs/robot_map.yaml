@@ -14,3 +14,8 @@ spur_min_m: 1.0
 keep_frontiers: false        # dead ends into unknown space cut back
 direction_m: 0.5             # a direction is where the route is 0.5 m out
 octants: least-error
+junction_merge_m: 1.0        # junctions joined by an edge under 1 m become one
+spurs:
+  serve_m2: 0.5              # a dead end that alone serves under 0.5 m^2 within 2 m goes
+open_space_m: 4.0            # virtual posts 4 m apart where the clearance exceeds 2 m
+max_edge_length_m: 10.0      # a vertex at least every 10 m along a corridor

@@ -72,6 +72,13 @@ class RegionParams:
     keep: str = "largest"
     speck_loop_m2: float | None = 0.0
 
+    def clearance_px(self, resolution: float) -> float:
+        """The robot's clearance in pixels at ``resolution`` (m/px): ``min_distance``
+        (cells) if set, else ``robot_radius_m``, else 0."""
+        if self.min_distance is not None:
+            return float(self.min_distance)
+        return 0.0 if self.robot_radius_m is None else self.robot_radius_m / resolution
+
 
 @dataclass
 class ThinParams:
@@ -83,6 +90,10 @@ class ThinParams:
     max_distance: float | None = None
     anchor_clearance: float = 2.0
     anchor_gradient: float = 0.8
+    # open space: virtual posts on a lattice this far apart (m; 0: none) where the
+    # clearance exceeds open_space_clearance_m, so that the graph serves a hall
+    open_space_m: float = 0.0
+    open_space_clearance_m: float = 2.0
 
 
 @dataclass
@@ -110,6 +121,8 @@ class SpurParams:
     # frontier_cover_m from the graph
     frontier_cover_m: float = 2.0
     frontier_area_m2: float = 1.0
+    # a dead end that alone serves less free space (m^2) within frontier_cover_m goes
+    serve_m2: float = 0.0
 
 
 @dataclass
@@ -122,9 +135,11 @@ class NarrowParams:
 
 @dataclass
 class MergeParams:
-    """``merge``: junctions joined by an edge shorter than factor x clearance become one."""
+    """``merge``: junctions joined by an edge shorter than ``factor`` x their clearance or
+    ``length_m`` become one (0: off)."""
 
     factor: float = 0.0
+    length_m: float = 0.0
 
 
 #: the nearer window (clearances out) tried where the branches' lines do not meet
@@ -262,6 +277,8 @@ FLAT: dict[str, str] = {
     "spur_min_m": "spurs.min_m",
     "spur_clearance_factor": "spurs.clearance_factor",
     "junction_merge_factor": "merge.factor",
+    "junction_merge_m": "merge.length_m",
+    "open_space_m": "thin.open_space_m",
     "relocate_junctions": "relocate.enabled",
     "dead_end_extension_m": "dead_ends.extension_m",
     "max_edge_length_m": "subdivide.max_edge_length_m",

@@ -65,6 +65,9 @@ def check(p, name: Callable[[str], str], source: Callable[[str], str]) -> None:
         "dead_ends.extension_m",
         "spurs.frontier_cover_m",
         "spurs.frontier_area_m2",
+        "spurs.serve_m2",
+        "thin.open_space_m",
+        "thin.open_space_clearance_m",
     ):
         number(dotted)
     for dotted in (
@@ -79,6 +82,7 @@ def check(p, name: Callable[[str], str], source: Callable[[str], str]) -> None:
         "spurs.min_m",
         "spurs.clearance_factor",
         "merge.factor",
+        "merge.length_m",
         "narrow.clearance_factor",
     ):
         number(dotted, finite=False)

@@ -81,13 +81,21 @@ def _distance_to(zero: np.ndarray) -> np.ndarray:
     return cv2.distanceTransform((~zero).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
-def chosen_free_space(free: np.ndarray, on_graph: np.ndarray) -> np.ndarray:
-    """The 8-connected free regions of ``free`` that hold a graph pixel."""
+def chosen_free_space(
+    free: np.ndarray, on_graph: np.ndarray, reachable: np.ndarray | None = None, reach_px: float = 0
+) -> np.ndarray:
+    """The 8-connected free regions of ``free`` that hold a graph pixel; with
+    ``reachable`` (where the robot's centre may go, e.g. the region the extraction
+    chose), only their free cells within ``reach_px`` of it (what the robot's body
+    reaches: not the inside of a box seen through 1-cell gaps)."""
     n, labels = cv2.connectedComponents(free.astype(np.uint8), connectivity=8)
     hit = np.unique(labels[on_graph & free])
     chosen = np.zeros(n, dtype=bool)
     chosen[hit[hit > 0]] = True
-    return chosen[labels]
+    out = chosen[labels]
+    if reachable is not None:
+        out &= _distance_to(reachable & free) <= reach_px
+    return out
 
 
 def graph_quality(
@@ -103,7 +111,8 @@ def graph_quality(
 
     Obstacles are the cleaned map's non-free cells and, if ``raw_classes`` (the map as
     loaded) is given, its occupied cells too (a cleaned-away speck still counts). The
-    chosen free space is the cleaned free regions the graph lies in. ``short_m``: a
+    chosen free space is the cleaned free regions the graph lies in, as far as the
+    robot reaches: within its clearance (+1 px) of the region the extraction chose. ``short_m``: a
     dead-end edge (one end of degree 1) shorter than this is short; ``close_m``: two
     junctions (degree >= 3) closer than this (straight line) are a close pair;
     ``cover_m``: a free cell farther than this (straight line) from every route pixel
@@ -117,7 +126,8 @@ def graph_quality(
     if raw_classes is not None:
         blocked = blocked | (raw_classes == OCCUPIED)
     on = graph_pixels(graph, classes.shape)
-    region = chosen_free_space(free, on)
+    reach = extraction.params.region.clearance_px(res) + 1.0
+    region = chosen_free_space(free, on, extraction.stages.get("region"), reach)
 
     deg = graph.degrees()
     lengths = np.array([e.length_px * res for e in graph.edges], dtype=float)

@@ -69,12 +69,10 @@ class State:
 
     @property
     def clearance_px(self) -> float:
-        """The robot's clearance in pixels: ``min_distance`` (cells) if set, else
-        ``robot_radius_m`` at the map's resolution, else 0."""
-        p = self.params.region
-        if p.min_distance is not None:
-            return float(p.min_distance)
-        return 0.0 if p.robot_radius_m is None else self.px(p.robot_radius_m)
+        """The robot's clearance in pixels (:meth:`RegionParams.clearance_px`), at most
+        the map's pixel count."""
+        clearance = self.params.region.clearance_px(self.grid.info.resolution)
+        return min(clearance, float(self.grid.classes.size))
 
     def px(self, metres: float) -> float:
         """Metres to pixels at the map's resolution, at most the map's pixel count (a tiny

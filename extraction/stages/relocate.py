@@ -22,21 +22,12 @@ the corridor's junction, and the two junctions stay joined by a straight link.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from ..branches import Branch, Skeleton
-from ..graph import arc_lengths, pixel_line
+from ..branches import Skeleton
 from ..params import RELOCATE_FALLBACK, RelocateParams
+from ..route_edit import RouteEditor, fit_branch, meeting_point
 from ..state import State
-
-#: lines whose normal matrix is this ill-conditioned are nearly parallel: no meeting point
-MAX_CONDITION = 1e3
-#: a junction closer than this (px) to its meeting point stays (a pixel's rounding)
-MIN_SHIFT_PX = 1.5
-#: a line into an existing vertex may touch that vertex's routes this close to it (px)
-END_CLUSTER_GAP_PX = 2
 
 
 def run(state: State) -> None:
@@ -55,154 +46,6 @@ def run(state: State) -> None:
         tolerance=p.tolerance,
         fallback=None if p.fallback is None else (p.fallback[0], p.fallback[1]),
     )
-
-
-def _meeting_point(
-    lines: list[tuple[np.ndarray, np.ndarray]], tolerance: float
-) -> tuple[np.ndarray, float] | None:
-    """Least-squares point nearest every (point, unit direction) line and the largest
-    distance from it to a line; None if the lines are nearly parallel or do not meet
-    within ``tolerance`` px of one point."""
-    a = np.zeros((2, 2))
-    rhs = np.zeros(2)
-    for p, d in lines:
-        proj = np.eye(2) - np.outer(d, d)
-        a += proj
-        rhs += proj @ p
-    if np.linalg.cond(a) > MAX_CONDITION:
-        return None
-    q = np.linalg.solve(a, rhs)
-    worst = max(abs((q - p)[0] * d[1] - (q - p)[1] * d[0]) for p, d in lines)
-    return (q, float(worst)) if worst <= tolerance else None
-
-
-def _fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    centre = points.mean(axis=0)
-    _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
-    return centre, vt[0]
-
-
-@dataclass
-class _Fit:
-    route: np.ndarray  # from the junction outwards
-    line: tuple[np.ndarray, np.ndarray]  # (point, unit direction)
-    cut: int  # index of the route's first pixel in the fitted window
-
-
-def _fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> _Fit | None:
-    s = arc_lengths(route)
-    window = (s >= near * clear) & (s <= far * clear)
-    if window.sum() < 3:
-        return None
-    return _Fit(route, _fit_line(route[window].astype(float)), int(np.argmax(window)))
-
-
-class _Relocator:
-    """The skeleton being edited: branches, positions and the route coverage image."""
-
-    def __init__(self, sk: Skeleton, skeleton: np.ndarray, free: np.ndarray, dist: np.ndarray):
-        self.positions = list(sk.positions)
-        self.branches = list(sk.branches)
-        self.pixels = list(sk.vertex_pixels)
-        self.skeleton, self.free, self.dist = skeleton, free, dist
-        # routes and vertex pixel clusters through every pixel (routes may start at a
-        # cluster's representative and leave from another of its pixels)
-        self.coverage = np.zeros(free.shape, dtype=np.int32)
-        for px in [b.path for b in self.branches] + self.pixels:
-            np.add.at(self.coverage, (px[:, 1], px[:, 0]), 1)
-        self.incident: list[list[int]] = [[] for _ in self.positions]
-        for i, b in enumerate(self.branches):
-            self.incident[b.u].append(i)
-            if b.v != b.u:
-                self.incident[b.v].append(i)
-
-    def clearance(self, vid: int) -> float:
-        c, r = self.positions[vid]
-        return max(float(self.dist[r, c]), 1.0)
-
-    def at(self, vid: int) -> list[int]:
-        return list(self.incident[vid])
-
-    def route_from(self, i: int, vid: int) -> np.ndarray:
-        return self.branches[i].route_from(vid)
-
-    def target(
-        self, vid: int, q: np.ndarray, max_shift: float, min_shift_px: float = MIN_SHIFT_PX
-    ) -> tuple[int, int] | None:
-        """``q`` as a pixel, if it is free, on the map and a move within reach."""
-        c0, r0 = self.positions[vid]
-        qc, qr = int(np.rint(q[0])), int(np.rint(q[1]))
-        h, w = self.free.shape
-        shift = np.hypot(qc - c0, qr - r0)
-        if shift < min_shift_px or shift > max_shift * self.clearance(vid):
-            return None
-        if not (0 <= qr < h and 0 <= qc < w) or not self.free[qr, qc]:
-            return None
-        return qc, qr
-
-    def move(
-        self,
-        vid: int,
-        q: tuple[int, int],
-        moved: list[tuple[int, _Fit, int]],
-        link: tuple[int, int] | None = None,
-    ) -> bool:
-        """Put ``vid`` at ``q``: each (branch, fit, far end) in ``moved`` leaves ``vid`` by
-        a straight line to its cut pixel; ``link`` = (branch, vertex) is redrawn as a
-        straight line from ``q`` to that vertex."""
-        heads = [f.route[: f.cut + 1] for _, f, _ in moved]
-        lines = [pixel_line(q, (int(h[-1, 0]), int(h[-1, 1]))) for h in heads]
-        if link is not None:
-            heads.append(self.route_from(link[0], vid))
-            lines.append(pixel_line(q, self.positions[link[1]]))
-        cluster = self.pixels[vid]  # the old pixel cluster goes with the heads
-        end_cluster = self.pixels[link[1]] if link is not None else None
-        # a junction that takes over a branch has lines 45 degrees apart round it
-        hub = 1 if link is None else 2
-        if not _rewire(
-            self.skeleton, self.coverage, self.free, [*heads, cluster], lines, end_cluster, hub
-        ):
-            return False
-        self.coverage[q[1], q[0]] += 1  # q is the vertex's cluster now
-        for (i, f, far_end), line in zip(moved, lines, strict=False):
-            old = self.branches[i]
-            if vid not in (old.u, old.v):  # taken over from a neighbour
-                gone = old.u if old.v == far_end else old.v
-                self.incident[gone].remove(i)
-                self.incident[vid].append(i)
-            route = np.vstack([line, f.route[f.cut + 1 :]])
-            # keep each branch's direction (u -> v) as it was
-            if self.branches[i].v == far_end and self.branches[i].u != far_end:
-                self.branches[i] = Branch(vid, far_end, route)
-            else:
-                self.branches[i] = Branch(far_end, vid, route[::-1])
-        if link is not None:
-            b = self.branches[link[0]]
-            self.branches[link[0]] = (
-                Branch(vid, link[1], lines[-1])
-                if b.u == vid
-                else Branch(link[1], vid, lines[-1][::-1])
-            )
-            self._drop_loose_cluster(link[1])
-        self.positions[vid] = q
-        self.pixels[vid] = np.array([q], dtype=np.int64)
-        return True
-
-    def _drop_loose_cluster(self, vid: int) -> None:
-        """Forget the pixels of ``vid``'s cluster other than its representative; those that
-        no route passes through leave the skeleton."""
-        rep = np.asarray(self.positions[vid])
-        loose = self.pixels[vid][(self.pixels[vid] != rep).any(axis=1)]
-        np.subtract.at(self.coverage, (loose[:, 1], loose[:, 0]), 1)
-        gone = loose[self.coverage[loose[:, 1], loose[:, 0]] == 0]
-        self.skeleton[gone[:, 1], gone[:, 0]] = False
-        self.pixels[vid] = rep[None, :].astype(np.int64)
-
-    def other_end(self, i: int, vid: int) -> int:
-        return self.branches[i].other_end(vid)
-
-    def result(self) -> Skeleton:
-        return Skeleton(self.positions, self.branches, self.pixels)
 
 
 def relocate_junctions(
@@ -228,7 +71,7 @@ def relocate_junctions(
     Then a junction may take over a branch of a neighbour of degree >= 4 (see
     the module docstring).
     """
-    r = _Relocator(sk, skeleton.copy(), free, dist)
+    r = RouteEditor(sk, skeleton.copy(), free, dist)
     deg = sk.degrees()
     junctions = [int(v) for v in np.flatnonzero(deg >= 3)]
     for vid in junctions:
@@ -237,10 +80,10 @@ def relocate_junctions(
             continue
         clear = r.clearance(vid)
         for lo, hi in ((near, far), *([fallback] if fallback else [])):
-            fits = [_fit_branch(r.route_from(i, vid), clear, lo, hi) for i in mine]
+            fits = [fit_branch(r.route_from(i, vid), clear, lo, hi) for i in mine]
             if any(f is None for f in fits):
                 continue
-            met = _meeting_point([f.line for f in fits], tolerance)
+            met = meeting_point([f.line for f in fits], tolerance)
             q = r.target(vid, met[0], max_shift) if met else None
             moved = [(i, f, r.other_end(i, vid)) for i, f in zip(mine, fits, strict=True)]
             if q is not None and r.move(vid, q, moved):
@@ -251,7 +94,7 @@ def relocate_junctions(
 
 
 def _take_over(
-    r: _Relocator, vid: int, near: float, far: float, max_shift: float, tolerance: float
+    r: RouteEditor, vid: int, near: float, far: float, max_shift: float, tolerance: float
 ) -> None:
     """Give ``vid`` the branch of a close neighbour (degree >= 4, joined by one short
     link) whose line meets ``vid``'s other lines best, if any meets within tolerance."""
@@ -266,17 +109,17 @@ def _take_over(
         if len(theirs) < 4 or r.branches[link].length > far * clear:
             continue
         rest = [i for i in mine if i != link]
-        fits = [_fit_branch(r.route_from(i, vid), clear, near, far) for i in rest]
+        fits = [fit_branch(r.route_from(i, vid), clear, near, far) for i in rest]
         if any(f is None for f in fits):
             continue
         for x in theirs:
             x_end = r.other_end(x, j)
             if x == link or x_end in (j, vid) or x_end in ends:
                 continue
-            fx = _fit_branch(r.route_from(x, j), r.clearance(j), near, far)
+            fx = fit_branch(r.route_from(x, j), r.clearance(j), near, far)
             if fx is None:
                 continue
-            met = _meeting_point([f.line for f in fits] + [fx.line], tolerance)
+            met = meeting_point([f.line for f in fits] + [fx.line], tolerance)
             if met and (best is None or met[1] < best[0]):
                 best = (met[1], met[0], link, j, rest, fits, x, fx, x_end)
     if best is None:
@@ -287,69 +130,3 @@ def _take_over(
         return
     moved = [(i, f, r.other_end(i, vid)) for i, f in zip(rest, fits, strict=True)]
     r.move(vid, target, [*moved, (x, fx, x_end)], link=(link, j))
-
-
-def _rewire(
-    skeleton: np.ndarray,
-    coverage: np.ndarray,
-    free: np.ndarray,
-    heads: list[np.ndarray],
-    lines: list[np.ndarray],
-    end_cluster: np.ndarray | None = None,
-    hub: int = 1,
-) -> bool:
-    """Replace the routes' ``heads`` (junction -> cut pixel) by ``lines`` (new junction ->
-    cut pixel) if the lines are free, touch no other route nor each other (beyond their
-    ends: ``hub`` pixels out from the new junction, the cut pixel, and with
-    ``end_cluster`` the last line's end vertex and its pixel cluster) and keep the
-    skeleton 1 pixel thin; else change nothing.
-
-    ``coverage`` counts the routes through every pixel; in the edited window the
-    skeleton becomes exactly the covered pixels (the old junction's leftovers go).
-    """
-    every = np.vstack([*heads, *lines])
-    lo = np.maximum(every.min(axis=0) - 2, 0)
-    hi = np.minimum(every.max(axis=0) + 3, (skeleton.shape[1], skeleton.shape[0]))
-    cover = coverage[lo[1] : hi[1], lo[0] : hi[0]]
-    window = skeleton[lo[1] : hi[1], lo[0] : hi[0]]
-    saved = cover.copy(), window.copy()
-    for hd in heads:
-        np.subtract.at(cover, (hd[:, 1] - lo[1], hd[:, 0] - lo[0]), 1)
-    rest = cover > 0
-    ok = True
-    for k, line in enumerate(lines):
-        if not free[line[:, 1], line[:, 0]].all():
-            ok = False
-            break
-        blocked = rest.copy()
-        for j, other in enumerate(lines):
-            if j != k:
-                blocked[other[1 + hub :, 1] - lo[1], other[1 + hub :, 0] - lo[0]] = True
-        inner = line[hub:-1]
-        if end_cluster is not None and k == len(lines) - 1:
-            # a line into an existing vertex meets that vertex's routes next to it
-            gap = np.abs(inner[:, None, :] - end_cluster[None, :, :]).max(axis=2).min(axis=1)
-            inner = inner[gap > END_CLUSTER_GAP_PX]
-        inner = inner - lo
-        if len(inner) and _touches(blocked, inner[:, 0], inner[:, 1]):
-            ok = False
-            break
-    if ok:
-        for line in lines:
-            np.add.at(cover, (line[:, 1] - lo[1], line[:, 0] - lo[0]), 1)
-        window[...] = cover > 0
-        block = window[:-1, :-1] & window[1:, :-1] & window[:-1, 1:] & window[1:, 1:]
-        ok = not block.any()
-    if not ok:
-        cover[...], window[...] = saved
-    return ok
-
-
-def _touches(mask: np.ndarray, cols: np.ndarray, rows: np.ndarray) -> bool:
-    """Whether any of the pixels (cols, rows) has a set pixel of ``mask`` in its 3x3 block."""
-    padded = np.pad(mask, 1)
-    for dr in (-1, 0, 1):
-        for dc in (-1, 0, 1):
-            if padded[rows + 1 + dr, cols + 1 + dc].any():
-                return True
-    return False

@@ -10,6 +10,7 @@ from ..branches import (
     Branch,
     Skeleton,
     dead_end_branches,
+    dead_end_sides,
     drop_dead_ends,
     erase,
     pixels_in,
@@ -48,6 +49,57 @@ def run(state: State) -> None:
             max_rounds=p.max_rounds,
         )
         state.skeleton = erase(state.skeleton, removed)
+    if p.serve_m2 > 0:
+        state.branches, removed = drop_unserving_dead_ends(
+            state.branches,
+            state.free,
+            state.px(p.frontier_cover_m),
+            state.px(p.serve_m2 / state.grid.info.resolution),
+        )
+        state.skeleton = erase(state.skeleton, removed)
+
+
+def drop_unserving_dead_ends(
+    sk: Skeleton, free: np.ndarray, cover_px: float, max_area_px: float
+) -> tuple[Skeleton, np.ndarray]:
+    """Drop the dead-end branches that alone serve fewer than ``max_area_px`` free cells
+    within ``cover_px`` (every other route is farther from them), least serving first,
+    each judged again against the routes left by the drops before it. A junction keeps
+    two branches. Returns the skeleton and the pixels removed."""
+    sk = sk.copy()
+    routes = np.zeros(free.shape, dtype=np.int32)  # routes through every pixel
+    for b in sk.branches:
+        np.add.at(routes, (b.path[:, 1], b.path[:, 0]), 1)
+
+    def served(route: np.ndarray) -> int:
+        np.subtract.at(routes, (route[:, 1], route[:, 0]), 1)  # the others' routes
+        area = served_alone(free, cover_px, route, others_image=routes)
+        np.add.at(routes, (route[:, 1], route[:, 0]), 1)
+        return area
+
+    deg = sk.degrees()
+    order = sorted(
+        (served(b.path), k, b)
+        for k, (_, b, _, junction) in enumerate(dead_end_branches(sk, deg))
+        if deg[junction] >= 3
+    )
+    keep = np.ones(len(sk.positions), dtype=bool)
+    removed: list[np.ndarray] = []
+    for area, _, b in order:
+        if area >= max_area_px:
+            break
+        i = next((k for k, o in enumerate(sk.branches) if o is b), None)
+        if i is None:  # merged into a longer branch by an earlier drop
+            continue
+        deg = sk.degrees()
+        tip, junction = dead_end_sides(b, deg)
+        if deg[tip] != 1 or deg[junction] < 3 or served(b.path) >= max_area_px:
+            continue
+        np.subtract.at(routes, (b.path[:, 1], b.path[:, 0]), 1)
+        removed.extend(drop_dead_ends(sk, [i], deg, keep))
+    if not removed:
+        return sk, np.zeros((0, 2), np.int64)
+    return renumber(sk, keep), np.vstack(removed)
 
 
 #: a pixel's surroundings are the square of half-side (its clearance + this, px): they
@@ -76,29 +128,42 @@ def frontier_test(classes: np.ndarray, dist: np.ndarray):
     return is_frontier
 
 
+def served_alone(
+    free: np.ndarray,
+    cover_px: float,
+    mine: np.ndarray,
+    others: np.ndarray | None = None,
+    others_image: np.ndarray | None = None,
+) -> int:
+    """The free cells within ``cover_px`` of the (k, 2) (col, row) pixels ``mine`` and
+    farther than that from every pixel of the others: ``others`` as (k, 2) pixels, or
+    ``others_image``, a full-map count image (> 0 where a route passes)."""
+    h, w = free.shape
+    reach = int(np.ceil(cover_px)) + 1
+    lo = np.maximum(mine.min(axis=0) - reach, 0)
+    hi = np.minimum(mine.max(axis=0) + reach + 1, (w, h))
+    box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+    if others_image is not None:
+        taken = others_image[box] > 0
+    else:
+        taken = np.zeros((hi[1] - lo[1], hi[0] - lo[0]), dtype=bool)
+        inside = np.all((others >= lo) & (others < hi), axis=1)
+        taken[others[inside, 1] - lo[1], others[inside, 0] - lo[0]] = True
+    away = np.ones(taken.shape, np.uint8)
+    away[mine[:, 1] - lo[1], mine[:, 0] - lo[0]] = 0
+    alone = cv2.distanceTransform(away, cv2.DIST_L2, 3) <= cover_px
+    if taken.any():
+        alone &= cv2.distanceTransform((~taken).astype(np.uint8), cv2.DIST_L2, 3) > cover_px
+    return int(np.sum(alone & free[box]))
+
+
 def coverage_guard(free: np.ndarray, cover_px: float, max_area_px: float):
     """A test of a cut: ``guard(removed, kept)`` is True if the free cells within
     ``cover_px`` of the ``removed`` route pixels but farther from every ``kept`` pixel
     are fewer than ``max_area_px`` (the cut leaves little free space unserved)."""
-    h, w = free.shape
-    reach = int(np.ceil(cover_px)) + 1
 
     def allowed(removed: np.ndarray, kept: np.ndarray) -> bool:
-        lo = np.maximum(removed.min(axis=0) - reach, 0)
-        hi = np.minimum(removed.max(axis=0) + reach + 1, (w, h))
-        box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-        shape = (hi[1] - lo[1], hi[0] - lo[0])
-
-        def near(pixels: np.ndarray) -> np.ndarray:
-            inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
-            on = np.ones(shape, np.uint8)
-            on[pixels[inside, 1] - lo[1], pixels[inside, 0] - lo[0]] = 0
-            if on.all():
-                return np.zeros(shape, dtype=bool)
-            return cv2.distanceTransform(on, cv2.DIST_L2, 3) <= cover_px
-
-        lost = near(removed) & ~near(kept) & free[box]
-        return int(lost.sum()) < max_area_px
+        return served_alone(free, cover_px, removed, kept) < max_area_px
 
     return allowed
 

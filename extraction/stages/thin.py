@@ -3,6 +3,7 @@ anchors (``thinning: ordered``) or by EVG-THIN's Zhang-Suen sub-steps."""
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from ..errors import ExtractionError
@@ -20,12 +21,15 @@ def run(state: State) -> None:
     """Sets ``thinned`` (padded uint8 skeleton of the region's crop) and the image
     ``thinned``; ExtractionError if max_distance leaves no skeleton."""
     p = state.params.thin
-    if p.method == "zhang-suen":
-        skeleton = thin_zhang_suen(state.region, state.dist, p.max_distance)
-    else:
-        skeleton = thin(
-            state.region, state.dist, p.max_distance, p.anchor_clearance, p.anchor_gradient
+    region, dist = state.region, state.dist
+    if p.open_space_m > 0:
+        region, dist = with_open_space_posts(
+            region, dist, state.px(p.open_space_m), state.px(p.open_space_clearance_m)
         )
+    if p.method == "zhang-suen":
+        skeleton = thin_zhang_suen(region, dist, p.max_distance)
+    else:
+        skeleton = thin(region, dist, p.max_distance, p.anchor_clearance, p.anchor_gradient)
     if not skeleton.any():
         raise ExtractionError(
             f"{state.name}: no skeleton left: max_distance={p.max_distance} cuts out every "
@@ -34,6 +38,62 @@ def run(state: State) -> None:
         )
     state.thinned = skeleton
     state.images["thinned"] = state.region.uncrop(skeleton, state.free.shape)
+
+
+def open_space_posts(
+    dist: np.ndarray, mask: np.ndarray, spacing: float, min_clearance: float
+) -> np.ndarray:
+    """(k, 2) (col, row) pixels of ``mask`` for virtual posts in open space: on a square
+    lattice of ``spacing`` px, each lattice cell's post at its centre if that pixel's
+    clearance (``dist``) exceeds ``min_clearance``, else at the cell's pixel of largest
+    clearance if that does; posts closer than half a spacing to a post of larger
+    clearance go. The skeleton then runs between the posts and the walls, within
+    about half a spacing of every free cell of a hall."""
+    step = max(int(round(spacing)), 2)
+    h, w = dist.shape
+    ph, pw = -(-h // step) * step, -(-w // step) * step
+    d = np.zeros((ph, pw), dtype=np.float32)
+    d[:h, :w] = np.where(mask, dist, 0)
+    cells = d.reshape(ph // step, step, pw // step, step).transpose(0, 2, 1, 3)
+    cells = cells.reshape(ph // step, pw // step, step * step)
+    best = cells.argmax(axis=2)
+    centre = (step // 2) * step + step // 2
+    use_centre = cells[:, :, centre] > min_clearance
+    pick = np.where(use_centre, centre, best)
+    value = np.take_along_axis(cells, pick[:, :, None], axis=2)[:, :, 0]
+    cy, cx = np.nonzero(value > min_clearance)
+    if not len(cy):
+        return np.zeros((0, 2), np.int64)
+    k = pick[cy, cx]
+    rows, cols = cy * step + k // step, cx * step + k % step
+    order = np.argsort(-value[cy, cx], kind="stable")
+    pts = np.stack([cols, rows], axis=1)[order]
+    kept: list[int] = []
+    for i in range(len(pts)):  # one pass over the posts (a few per hall), not pixels
+        if not kept or np.hypot(*(pts[kept] - pts[i]).T).min() >= step / 2:
+            kept.append(i)
+    return pts[kept].astype(np.int64)
+
+
+def with_open_space_posts(
+    region: Region, dist: np.ndarray, spacing: float, min_clearance: float
+) -> tuple[Region, np.ndarray]:
+    """The region with :func:`open_space_posts` cut out of its mask, and the clearance
+    map the thinning orders by (distance to a wall or a post); unchanged if no post."""
+    crop = region.crop(dist)
+    posts = open_space_posts(crop, region.mask, spacing, min_clearance)
+    if not len(posts):
+        return region, dist
+    mask = region.mask.copy()
+    mask[posts[:, 1], posts[:, 0]] = False
+    away = np.ones(mask.shape, np.uint8)
+    away[posts[:, 1], posts[:, 0]] = 0
+    to_post = cv2.distanceTransform(away, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    h, w = mask.shape
+    full = dist.copy()
+    window = full[region.top : region.top + h - 2, region.left : region.left + w - 2]
+    window[...] = np.minimum(window, to_post[1:-1, 1:-1])
+    return Region(mask, region.top, region.left), full
 
 
 def ridge_anchors(dist: np.ndarray, min_clearance: float, max_gradient: float) -> np.ndarray:

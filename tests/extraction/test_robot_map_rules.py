@@ -172,3 +172,59 @@ def test_directions_follow_the_route_half_a_metre_out():
     img[30:90, 30:90] = OCC
     q = graph_quality(extract(img))
     assert q.direction_worst_deg <= 22.5 and q.direction_good_share == 1.0
+
+
+def shared_route_pixels(graph) -> int:
+    """Route pixels that two edges both pass through (their end vertices aside)."""
+    seen: dict[tuple[int, int], int] = {}
+    ends = {(int(v.col), int(v.row)) for v in graph.vertices}
+    for e in graph.edges:
+        for px in {tuple(p) for p in e.path.tolist()} - ends:
+            seen[px] = seen.get(px, 0) + 1
+    return sum(1 for n in seen.values() if n > 1)
+
+
+def jogged_crossing() -> np.ndarray:
+    """A 1.5 m corridor (rows 45-74) crossed by one whose two halves are 0.3 m apart:
+    the upper half's centre is col 97, the lower half's col 103."""
+    img = ring_building(120, 200)
+    img[9:111, 9:191] = OCC
+    img[45:75, 9:191] = FREE
+    img[9:45, 82:112] = FREE
+    img[75:111, 88:118] = FREE
+    return img
+
+
+def test_a_crossing_that_thins_into_two_junctions_becomes_one():
+    apart = extract(jogged_crossing(), junction_merge_m=0)
+    assert sorted(v.degree for v in apart.graph.vertices if v.degree >= 3) == [3, 3]
+    ex = extract(jogged_crossing())
+    junctions = [v for v in ex.graph.vertices if v.degree >= 3]
+    assert len(junctions) == 1
+    assert sorted(nb.direction for nb in junctions[0].neighbors) == ["E", "N", "S", "W"]
+    assert 90 <= junctions[0].col <= 110 and 52 <= junctions[0].row <= 68
+    assert shared_route_pixels(ex.graph) == 0
+    q = graph_quality(ex)
+    assert q.close_junction_share == 0 and q.direction_worst_deg <= 22.5
+
+
+def test_a_hall_is_served_by_posts_in_open_space():
+    img = ring_building(320, 320)  # a 15 m square hall
+    ex = extract(img)
+    assert graph_quality(ex).uncovered_share <= 0.05
+    bare = extract(img, open_space_m=0)
+    assert graph_quality(bare).uncovered_share > 0.05
+    assert ex.graph.n_vertices > bare.graph.n_vertices
+
+
+def test_a_dead_end_that_serves_little_goes_and_a_room_stays():
+    img = ring_building(140, 400)
+    img[49:131, 9:391] = OCC  # a 2 m corridor (rows 9-48) along the top
+    img[49:77, 150:166] = FREE  # a niche 0.8 m wide, 1.4 m deep
+    img[49:52, 250:266] = FREE  # a 0.8 m door into a 3 m x 3 m room
+    img[52:112, 228:288] = FREE
+    ex = extract(img)
+    assert vertices_in(ex.graph, slice(52, 131), slice(140, 176)) == 0  # no niche spur
+    assert vertices_in(ex.graph, slice(52, 112), slice(228, 288)) == 1  # the room's
+    kept = extract(img, spurs={"serve_m2": 0})
+    assert vertices_in(kept.graph, slice(52, 131), slice(140, 176)) == 1
