@@ -43,10 +43,13 @@ format: $(VENV)/.dev
 figures: $(VENV)/.dev
 	$(BIN)/python benchmarks/figures.py --anchors $(ANCHORS) -o out/figures
 
+# every benchmark runs; the target fails at the end if one missed its target
 bench: $(VENV)/.dev
-	$(BIN)/python benchmarks/extraction_speed.py
-	$(BIN)/python benchmarks/env.py
-	$(BIN)/python benchmarks/agents.py
+	@fail=0; \
+	$(BIN)/python benchmarks/extraction_speed.py || fail=1; \
+	$(BIN)/python benchmarks/env.py || fail=1; \
+	$(BIN)/python benchmarks/agents.py || fail=1; \
+	exit $$fail
 
 # The data root (patrolling_sim's anchors, the dev maps; docs/data.md): TOPOPATROL_DATA,
 # else the folder shared beside the checkout

@@ -1,29 +1,32 @@
-"""Extraction speed: whole pipeline (file to graph, in process) vs skimage's skeletonize.
+"""Extraction speed: the whole pipeline (file to graph, in process) vs scikit-image's
+``skeletonize`` alone on the same images, interleaved, the minimum of several runs.
 
-For every anchor map, prints the median time of ``extract(map.yaml, config)``
-next to the median time of ``skimage.morphology.skeletonize`` on the free mask
-(pixels >= 250 of the whole image) measured in the same run, and the ratio.
-Target (issue 2): on DIAG_floor1 + broughton together, ratio <= 1.0.
+    python benchmarks/extraction_speed.py [--repeat 7] [--config defaults|maps|PATH]
 
-    python benchmarks/extraction_speed.py [--repeat 7] [--anchors DIR]
-
-``--anchors``: patrolling_sim's anchor folder, by default ``anchors/patrolling_sim`` under
-the data root (``shared`` beside the checkout).
+For every anchor map, each round times ``extract(map.yaml, config)`` and then
+``skimage.morphology.skeletonize`` on the image's free mask (pixels >= 250), so
+that both sides see the same machine state; each side's figure is its minimum over
+``--repeat`` rounds (after one warm-up each: numba's cache, the page cache).
+``--config``: ``defaults`` (no config, the default), ``maps`` (each map's
+configs/maps/<name>.yaml) or one config file for every map. Target (issue 12): on
+DIAG_floor1 + broughton together, ratio <= 1.0; prints PASS/FAIL and exits 1 on a
+miss, 2 if the data root is missing. scikit-image's version is printed: the
+reference is pinned in pyproject.toml's dev extra. Run it on a quiet machine.
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
+import sys
 import time
 from pathlib import Path
 
 import cv2
-import numpy as np
+import skimage
 from skimage.morphology import skeletonize
 
 from extraction import extract
-from topo_base.data import anchors_dir
+from topo_base.data import DataMissingError, anchors_dir
 
 ROOT = Path(__file__).resolve().parents[1]
 MAPS = [
@@ -38,36 +41,63 @@ MAPS = [
     "move_base_arena",
 ]
 TARGET = ("DIAG_floor1", "broughton")
+TARGET_RATIO = 1.0
 
 
-def median_time(fn, repeat: int) -> float:
-    fn()  # warm-up (numba cache load, page cache)
-    times = []
+def interleaved_minimum(first, second, repeat: int) -> tuple[float, float]:
+    """The minimum time (s) of ``first()`` and of ``second()``, run in turn ``repeat``
+    times after one warm-up each."""
+    first()
+    second()
+    best = [float("inf"), float("inf")]
     for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+        for k, fn in enumerate((first, second)):
+            t = time.perf_counter()
+            fn()
+            best[k] = min(best[k], time.perf_counter() - t)
+    return best[0], best[1]
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--repeat", type=int, default=7)
-    ap.add_argument("--anchors", type=Path, default=anchors_dir(must_exist=False))
-    args = ap.parse_args()
+def config_for(name: str, choice: str) -> Path | None:
+    if choice == "defaults":
+        return None
+    if choice == "maps":
+        path = ROOT / "configs" / "maps" / f"{name}.yaml"
+        return path if path.is_file() else None
+    return Path(choice)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7, help="rounds (default 7)")
+    ap.add_argument(
+        "--config", default="defaults", help="defaults (default), maps, or a config file"
+    )
+    args = ap.parse_args(argv)
+    if args.repeat < 1:
+        print("extraction_speed: --repeat must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        anchors = anchors_dir()
+    except DataMissingError as exc:
+        print(f"extraction_speed: {exc}", file=sys.stderr)
+        return 2
+    print(f"scikit-image {skimage.__version__}, config: {args.config}, {args.repeat} rounds")
     rows = []
     for name in MAPS:
-        folder = args.anchors / "maps" / name
+        folder = anchors / "maps" / name
         yaml_path = folder / f"{name}.yaml"
-        config = ROOT / "configs/maps" / f"{name}.yaml"
-        config = config if config.is_file() else None
-        image_name = "ctcv.pgm" if name == "ctcv" else f"{name}.pgm"
-        grey = cv2.imread(str(folder / image_name), cv2.IMREAD_GRAYSCALE)
+        config = config_for(name, args.config)
+        params = {"image": "ctcv.pgm", "resolution": 0.05} if name == "ctcv" else {}
+        grey = cv2.imread(str(folder / ("ctcv.pgm" if name == "ctcv" else f"{name}.pgm")), 0)
         mask = grey >= 250
-        t_pipe = median_time(lambda y=yaml_path, c=config: extract(y, c), args.repeat)
-        t_skel = median_time(lambda m=mask: skeletonize(m), args.repeat)
-        g = extract(yaml_path, config).graph
-        rows.append((name, grey.size, t_pipe, t_skel, g.n_vertices))
+        t_pipe, t_skel = interleaved_minimum(
+            lambda y=yaml_path, c=config, p=params: extract(y, c, **p),
+            lambda m=mask: skeletonize(m),
+            args.repeat,
+        )
+        vertices = extract(yaml_path, config, **params).graph.n_vertices
+        rows.append((name, grey.size, t_pipe, t_skel, vertices))
     print("| map | pixels | pipeline (ms) | skeletonize (ms) | ratio | vertices |")
     print("|---|---|---|---|---|---|")
     for name, px, tp, ts, nv in rows:
@@ -76,12 +106,13 @@ def main() -> None:
         )
     tp = sum(r[2] for r in rows if r[0] in TARGET)
     ts = sum(r[3] for r in rows if r[0] in TARGET)
+    ok = tp / ts <= TARGET_RATIO
     print(
-        f"\n{' + '.join(TARGET)}: pipeline {tp * 1000:.0f} ms, skeletonize {ts * 1000:.0f} ms, "
-        f"ratio {tp / ts:.2f} (target <= 1.0)"
+        f"\n{'PASS' if ok else 'FAIL'}  {' + '.join(TARGET)}: pipeline {tp * 1000:.0f} ms, "
+        f"skeletonize {ts * 1000:.0f} ms, ratio {tp / ts:.2f} (target <= {TARGET_RATIO})"
     )
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    np.random.seed(0)
-    main()
+    sys.exit(main())
