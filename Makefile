@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test lint format figures bench maps graphs baselines clean
+.PHONY: demo test lint format figures gallery bench maps graphs baselines clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -42,6 +42,10 @@ format: $(VENV)/.dev
 # Overlays of the patrolling_sim anchor maps (not ours to commit): out/figures/
 figures: $(VENV)/.dev
 	$(BIN)/python benchmarks/figures.py --anchors $(ANCHORS) -o out/figures
+
+# The five dev robot maps at the defaults, with their quality figures: out/gallery/
+gallery: $(VENV)/.dev
+	TOPOPATROL_DATA=$(DATA) $(BIN)/python benchmarks/real_maps.py --png-dir out/gallery
 
 # every benchmark runs; the target fails at the end if one missed its target
 bench: $(VENV)/.dev

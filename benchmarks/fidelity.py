@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 
 from extraction.graph import TopoGraph, pixel_line
+from extraction.load import FREE as FREE_CLASS
 
 
 @dataclass
@@ -167,6 +168,14 @@ def spur_lengths_m(graph: TopoGraph) -> np.ndarray:
     deg = graph.degrees()
     spurs = [e.length_px for e in graph.edges if (deg[e.u] == 1) != (deg[e.v] == 1)]
     return np.asarray(spurs, dtype=float) * graph.map.resolution
+
+
+def obstacles(extraction) -> np.ndarray:
+    """What a cycle of an extraction's graph may go round: the cleaned map's non-free
+    cells and the open-space posts the thinning was given (``stages["posts"]``)."""
+    blocked = extraction.grid.classes != FREE_CLASS
+    posts = extraction.stages.get("posts")
+    return blocked if posts is None else blocked | posts
 
 
 def empty_cycles(

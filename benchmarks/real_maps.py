@@ -1,6 +1,6 @@
 """Graph quality on real robot maps at default settings: the figures, PASS/FAIL each.
 
-    python benchmarks/real_maps.py [--config configs/robot_map.yaml] [--png-dir DIR]
+    python benchmarks/real_maps.py [--config FILE] [--png-dir DIR]
 
 Extracts nav2's depot and tb3_sandbox and patrolling_sim's DIAG_floor1, DIAG_labs and
 ctcv (its YAML names a missing image: the bare ``ctcv.pgm`` at 0.05 m) from the data

@@ -1,6 +1,6 @@
 """Graph quality on generated SLAM-like maps: the real-map figures on maps nobody tuned for.
 
-    python benchmarks/slam_floors.py [--seeds 20] [--config configs/robot_map.yaml]
+    python benchmarks/slam_floors.py [--seeds 20] [--config FILE]
 
 For each seed, a floor plan of one of the generator's styles (office, lab, campus,
 by seed) gets SLAM-like artefacts (``extraction.slam_like``: laser-ray fans, dotted

@@ -10,6 +10,7 @@ stage turns the last into a TopoGraph with compass directions.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -27,8 +28,9 @@ class Branch:
     v: int
     path: np.ndarray  # (k, 2) int (col, row), from u's pixel to v's pixel
 
-    @property
+    @cached_property
     def length(self) -> float:
+        """The route's metric length (px; computed once: routes are not edited in place)."""
         return path_length(self.path)[1]
 
     def route_from(self, vid: int) -> np.ndarray:

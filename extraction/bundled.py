@@ -14,6 +14,8 @@ from .render import overlay, write_png
 
 MAPS_DIR = Path(__file__).resolve().parent / "maps"
 DEFAULT_MAP = "office"
+#: the bundled maps are clean plans: their graphs are extracted with this preset
+CONFIG = "plan"
 
 
 def bundled_names() -> list[str]:
@@ -52,7 +54,7 @@ def resolve_map(source: str | os.PathLike) -> Path:
 def rebuild(docs: Path | None = None) -> None:
     """Re-extract every bundled map's graph (.graph + .json) and, optionally, overlays."""
     for name in bundled_names():
-        ex = extract(bundled_map(name))
+        ex = extract(bundled_map(name), CONFIG)
         save_graph(ex.graph, bundled_graph(name))
         save_graph(ex.graph, MAPS_DIR / name / f"{name}.json")
         if docs is not None:

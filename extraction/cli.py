@@ -43,9 +43,17 @@ def build_parser() -> argparse.ArgumentParser:
         description="Extract the topological graph of a ROS grid map (YAML + image, or a bare "
         "image) and write it in patrolling_sim's .graph format.",
     )
-    p.add_argument("map", help="ROS map YAML, image (PGM/PNG), or a bundled map name")
+    p.add_argument(
+        "map",
+        help="ROS map YAML, image (PGM/PNG), or a bundled map name (a clean plan: the plan "
+        "preset unless --config)",
+    )
     p.add_argument("-o", "--output", required=True, type=Path, help="OUT.graph (or OUT.json)")
-    p.add_argument("--config", type=Path, help="YAML of extraction parameters")
+    p.add_argument(
+        "--config",
+        type=Path,
+        help="YAML of extraction parameters, or a preset's name (plan: a clean floor plan)",
+    )
     p.add_argument(
         "--set",
         action="append",
@@ -63,6 +71,7 @@ def run(argv: list[str] | None = None) -> str:
     """Run the command; returns its one-line summary. Raises ValueError on bad input."""
     from topo_base.atomic import atomic_write_many
 
+    from .bundled import CONFIG as BUNDLED_CONFIG
     from .bundled import resolve_map
     from .graph import SUPPORTED_SUFFIXES, graph_text
     from .params import make_params
@@ -81,8 +90,11 @@ def run(argv: list[str] | None = None) -> str:
         if not (math.isfinite(args.resolution) and args.resolution > 0):
             raise ValueError(f"--resolution must be a number > 0 (m/px), got {args.resolution}")
         overrides["resolution"] = args.resolution
-    params = make_params(args.config, overrides_label="--set", **overrides)
     source = resolve_map(args.map)
+    # a bundled map (given by name) is a clean plan: its own preset unless --config
+    bundled = os.fspath(source) != os.fspath(args.map)
+    config = BUNDLED_CONFIG if args.config is None and bundled else args.config
+    params = make_params(config, overrides_label="--set", **overrides)
     _check_destinations(
         [out for out in (args.output, args.json, args.png) if out is not None],
         _input_files(source, params.load.image) + ([args.config] if args.config else []),

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field, fields, is_dataclass, replace
+from pathlib import Path
 
 from topo_base.config import did_you_mean, read_mapping
 
@@ -43,7 +44,7 @@ class CleanParams:
     become free and occupied specks stay obstacles (the ``region`` stage keeps the graph
     from looping round the small ones)."""
 
-    speck_area_m2: float | None = 0.02
+    speck_area_m2: float | None = None
     hole_area_m2: float = 0.02
     # free cells between two non-free cells that touch only at a corner become occupied
     plug_diagonal_gaps: bool = True
@@ -67,10 +68,10 @@ class RegionParams:
     free space round a building), "all" or "robot"; obstacles smaller than
     ``speck_loop_m2`` (null: 0.75 x clearance^2) get no loop round them."""
 
-    robot_radius_m: float | None = None
+    robot_radius_m: float | None = 0.2
     min_distance: float | None = None
     keep: str = "largest"
-    speck_loop_m2: float | None = 0.0
+    speck_loop_m2: float | None = None
 
     def clearance_px(self, resolution: float) -> float:
         """The robot's clearance in pixels at ``resolution`` (m/px): ``min_distance``
@@ -92,7 +93,7 @@ class ThinParams:
     anchor_gradient: float = 0.8
     # open space: virtual posts on a lattice this far apart (m; 0: none) where the
     # clearance exceeds open_space_clearance_m, so that the graph serves a hall
-    open_space_m: float = 0.0
+    open_space_m: float = 4.0
     open_space_clearance_m: float = 2.0
 
 
@@ -110,19 +111,19 @@ class SpurParams:
     unknown space) are cut back unless ``keep_frontiers``; ``pruning``: EVG-THIN's,
     every dead end that is no exit (grid edge, unknown cell) goes."""
 
-    min_m: float = 0.5
+    min_m: float = 1.0
     clearance_factor: float = 1.5
     pruning: bool = False
     max_rounds: int = 20
     # a dead end whose surroundings are mostly unknown (a frontier of the map) is cut
     # back to where they are not; true keeps it
-    keep_frontiers: bool = True
+    keep_frontiers: bool = False
     # ... unless the cut would leave this much free space (m^2) farther than
     # frontier_cover_m from the graph
     frontier_cover_m: float = 2.0
     frontier_area_m2: float = 1.0
     # a dead end that alone serves less free space (m^2) within frontier_cover_m goes
-    serve_m2: float = 0.0
+    serve_m2: float = 0.5
 
 
 @dataclass
@@ -130,7 +131,7 @@ class NarrowParams:
     """``narrow``: loops through passages whose clearance is below ``clearance_factor``
     x the robot's clearance are dropped where the graph stays connected (0: none)."""
 
-    clearance_factor: float = 0.0
+    clearance_factor: float = 1.6
 
 
 @dataclass
@@ -139,7 +140,7 @@ class MergeParams:
     ``length_m`` become one (0: off)."""
 
     factor: float = 0.0
-    length_m: float = 0.0
+    length_m: float = 1.0
 
 
 #: the nearer window (clearances out) tried where the branches' lines do not meet
@@ -183,7 +184,7 @@ class CrowdedParams:
 class SubdivideParams:
     """``subdivide``: edges longer than this get degree-2 vertices (unset: none)."""
 
-    max_edge_length_m: float | None = None
+    max_edge_length_m: float | None = 10.0
 
 
 @dataclass
@@ -193,9 +194,9 @@ class GraphParams:
     ``direction_lookahead`` steps out)."""
 
     direction_lookahead: int = 5
-    direction_m: float | None = None
+    direction_m: float | None = 0.5
     # two edges in one octant: "first" come, first served, or "least-error"
-    octants: str = "first"
+    octants: str = "least-error"
 
 
 @dataclass
@@ -336,9 +337,49 @@ def _collect(mapping: dict, where: str, out: dict[str, tuple[object, str, str]])
             raise _unknown_key(key, where)
 
 
+#: presets shipped with the package (docs/extraction.md, "Presets"): a config named by
+#: one (no file of that name) is that preset, and a config's ``base:`` may name one
+PRESETS_DIR = Path(__file__).resolve().parent / "presets"
+#: how deep ``base:`` may chain configs
+MAX_BASE_DEPTH = 4
+
+
+def preset_names() -> list[str]:
+    """The presets' names (``plan``: the rules for clean plans)."""
+    return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
+
+
+def _config_path(config: str | os.PathLike) -> Path:
+    path = Path(config)
+    if not path.exists() and os.fspath(config) in preset_names():
+        return PRESETS_DIR / f"{os.fspath(config)}.yaml"
+    return path
+
+
+def _config_chain(path: Path, where: str, depth: int = 0) -> list[tuple[dict, str]]:
+    """(mapping, where) of a config file and, first, the configs its ``base:`` names."""
+    return _with_base(read_mapping(path), where, path.parent, depth)
+
+
+def _with_base(mapping: dict, where: str, folder: Path, depth: int) -> list[tuple[dict, str]]:
+    base = mapping.pop("base", None)
+    if base is None:
+        return [(mapping, where)]
+    if not isinstance(base, str) or not base:
+        raise ValueError(
+            f"{where}: 'base' must be a preset ({', '.join(preset_names())}) or a config "
+            f"file (relative to this one), got {base!r}"
+        )
+    if depth >= MAX_BASE_DEPTH:
+        raise ValueError(f"{where}: 'base' chains more than {MAX_BASE_DEPTH} configs")
+    path = PRESETS_DIR / f"{base}.yaml" if base in preset_names() else folder / base
+    return [*_config_chain(path, str(path), depth + 1), (mapping, where)]
+
+
 def make_params(config=None, *, overrides_label: str = "extract()", **overrides) -> Params:
-    """Params from a YAML path, a dict or Params, then keyword overrides; checks names
-    and values.
+    """Params from a YAML path (or a preset's name), a dict or Params, then keyword
+    overrides; checks names and values. A config's ``base: NAME`` (a preset, or a
+    config file relative to it) is read first, and the config's own values win.
 
     An error names where the bad value came from: the config file (or "parameters"
     for a dict) or ``overrides_label`` (the CLI passes "--set"), and the parameter as
@@ -349,9 +390,11 @@ def make_params(config=None, *, overrides_label: str = "extract()", **overrides)
     if config is not None:
         if isinstance(config, (str, os.PathLike)):
             where = str(config)
-            _collect(read_mapping(config), where, values)
+            for mapping, origin in _config_chain(_config_path(config), where):
+                _collect(mapping, origin, values)
         elif isinstance(config, dict):
-            _collect(config, where, values)
+            for mapping, origin in _with_base(dict(config), where, Path.cwd(), 0):
+                _collect(mapping, origin, values)
         elif isinstance(config, Params):  # by the names an error would show
             _collect({SHOWN.get(k, k): v for k, v in config.settings().items()}, where, values)
         else:
@@ -398,4 +441,5 @@ __all__ = [
     "SubdivideParams",
     "ThinParams",
     "make_params",
+    "preset_names",
 ]

@@ -65,6 +65,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("spurs", spurs.run),
     Stage("merge", merge.run),
     Stage("relocate", relocate.run),
+    Stage("merge_moved", merge.run),  # pairs the relocation brought closer
     Stage("dead_ends", dead_ends.run),
     Stage("loops", loops.run),
     Stage("crowded", crowded.run),

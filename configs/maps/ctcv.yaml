@@ -2,6 +2,3 @@
 # (topo-extract $TOPOPATROL_DATA/anchors/patrolling_sim/maps/ctcv/ctcv.yaml --config configs/maps/ctcv.yaml)
 description: patrolling_sim ctcv (SLAM map with text labels drawn in it)
 image: ctcv.pgm   # its YAML names ctcv_map.pgm, which the package does not ship
-min_distance: 2
-speck_area_m2: 0.2
-hole_area_m2: 0.2

@@ -10,6 +10,7 @@
 # The other values were chosen by benchmarks/fidelity_sweep.py (best match with
 # the shipped graph); the figures hang on min_distance: 6 or 8 px match much less.
 description: patrolling_sim cumberland (white strokes as free space)
+base: plan   # a drawn plan: the clean-plan preset, not the robot-map defaults
 min_unknown: 90
 max_unknown: 254
 speck_area_m2: 0.5

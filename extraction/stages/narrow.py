@@ -19,22 +19,11 @@ def run(state: State) -> None:
     state.skeleton = erase(state.skeleton, removed)
 
 
-def _joined_without(adjacency: list[list[tuple[int, int]]], start: int, goal: int, gone) -> bool:
-    """True if ``start`` and ``goal`` are joined by branches not in ``gone``
-    (``adjacency[v]``: (neighbour, branch index) per branch leaving v)."""
-    if start == goal:
-        return True
-    seen, stack = {start}, [start]
-    while stack:
-        for q, k in adjacency[stack.pop()]:
-            if k in gone:
-                continue
-            if q == goal:
-                return True
-            if q not in seen:
-                seen.add(q)
-                stack.append(q)
-    return False
+def _root(parent: list[int], v: int) -> int:
+    while parent[v] != v:
+        parent[v] = parent[parent[v]]
+        v = parent[v]
+    return v
 
 
 def drop_narrow_loops(
@@ -49,20 +38,23 @@ def drop_narrow_loops(
     sk = sk.copy()
     narrowest = [float(dist[b.path[:, 1], b.path[:, 0]].min()) for b in sk.branches]
     order = [i for i in np.argsort(narrowest, kind="stable") if narrowest[i] < max_clearance_px]
-    adjacency: list[list[tuple[int, int]]] = [[] for _ in sk.positions]
+    # Dropping the narrowest first while the ends stay joined is reverse-delete: it keeps
+    # what Kruskal keeps going the other way (union-find, widest first, the other
+    # branches joined before any of them): a branch goes if its ends are joined already.
+    candidate = set(map(int, order))
+    parent = list(range(len(sk.positions)))
     for k, b in enumerate(sk.branches):
-        if b.u != b.v:
-            adjacency[b.u].append((b.v, k))
-            adjacency[b.v].append((b.u, k))
+        if k not in candidate:
+            parent[_root(parent, b.u)] = _root(parent, b.v)
     dropped: list[int] = []
-    gone: set[int] = set()
-    for i in map(int, order):
+    for i in map(int, reversed(order)):
         b = sk.branches[i]
-        gone.add(i)  # tried without it: kept only if its ends fall apart
-        if _joined_without(adjacency, b.u, b.v, gone):
+        ru, rv = _root(parent, b.u), _root(parent, b.v)
+        if ru == rv:
             dropped.append(i)
         else:
-            gone.discard(i)
+            parent[ru] = rv
+    gone = set(dropped)
     if not dropped:
         return sk, np.zeros((0, 2), np.int64)
     removed_paths = [sk.branches[i].path for i in dropped]

@@ -18,14 +18,23 @@ OPEN_AREA_MARGIN_PX = 1.5
 
 
 def run(state: State) -> None:
-    """Sets ``thinned`` (padded uint8 skeleton of the region's crop) and the image
-    ``thinned``; ExtractionError if max_distance leaves no skeleton."""
+    """Sets ``thinned`` (padded uint8 skeleton of the region's crop) and the images
+    ``thinned`` and (if there are any) ``posts``; ExtractionError if max_distance
+    leaves no skeleton."""
     p = state.params.thin
     region, dist = state.region, state.dist
     if p.open_space_m > 0:
-        region, dist = with_open_space_posts(
-            region, dist, state.px(p.open_space_m), state.px(p.open_space_clearance_m)
+        posts = open_space_posts(
+            region.crop(dist),
+            region.mask,
+            state.px(p.open_space_m),
+            state.px(p.open_space_clearance_m),
         )
+        if len(posts):
+            region, dist = with_posts(region, dist, posts)
+            shown = np.zeros(region.mask.shape, dtype=np.uint8)
+            shown[posts[:, 1], posts[:, 0]] = 1
+            state.images["posts"] = state.region.uncrop(shown, state.free.shape)
     if p.method == "zhang-suen":
         skeleton = thin_zhang_suen(region, dist, p.max_distance)
     else:
@@ -75,15 +84,9 @@ def open_space_posts(
     return pts[kept].astype(np.int64)
 
 
-def with_open_space_posts(
-    region: Region, dist: np.ndarray, spacing: float, min_clearance: float
-) -> tuple[Region, np.ndarray]:
-    """The region with :func:`open_space_posts` cut out of its mask, and the clearance
-    map the thinning orders by (distance to a wall or a post); unchanged if no post."""
-    crop = region.crop(dist)
-    posts = open_space_posts(crop, region.mask, spacing, min_clearance)
-    if not len(posts):
-        return region, dist
+def with_posts(region: Region, dist: np.ndarray, posts: np.ndarray) -> tuple[Region, np.ndarray]:
+    """The region with the (k, 2) (col, row) crop pixels ``posts`` cut out of its mask,
+    and the clearance map the thinning orders by (distance to a wall or a post)."""
     mask = region.mask.copy()
     mask[posts[:, 1], posts[:, 0]] = False
     away = np.ones(mask.shape, np.uint8)

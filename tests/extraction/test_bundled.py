@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from extraction import extract, load_graph
-from extraction.bundled import DEFAULT_MAP, bundled_graph, bundled_map, bundled_names
+from extraction.bundled import CONFIG, DEFAULT_MAP, bundled_graph, bundled_map, bundled_names
 
 #: (vertices, edges) of each bundled map's graph, as extracted today
 SIZES = {"campus": (75, 88), "lab": (42, 45), "office": (62, 65)}
@@ -18,7 +18,7 @@ def test_three_maps_and_a_default():
 
 @pytest.mark.parametrize("name", bundled_names())
 def test_bundled_graph_is_up_to_date(name):
-    ours = extract(bundled_map(name)).graph
+    ours = extract(bundled_map(name), CONFIG).graph
     assert (ours.n_vertices, ours.n_edges) == SIZES[name]
     for stored in (
         load_graph(bundled_graph(name)),

@@ -19,6 +19,7 @@ import pytest
 from conftest import png_header_only
 
 from extraction import STAGES, cli, extract, load_graph, save_graph
+from extraction.bundled import bundled_graph
 
 TOPO_EXTRACT = Path(sys.executable).with_name("topo-extract")
 # the summary names every stage with its time, in order, then the total
@@ -327,13 +328,18 @@ def test_bad_parameter_values_name_the_source_and_field(capfd, tmp_path, given, 
 
 def test_a_tiny_resolution_cannot_overflow_the_pixel_conversions(capfd, tmp_path):
     """1e-300 m/px makes every length in metres astronomically many pixels: they are
-    capped at the map's size (all spurs pruned, specks up to the whole map filled)."""
+    capped at the map's size (all spurs pruned, specks up to the whole map filled; at
+    the defaults hole filling and the robot's clearance fill the map: said in one line)."""
     room = write_pgm(tmp_path / "room.pgm", room_image())
     code, stdout, stderr = run_main(
-        capfd, [room, "-o", tmp_path / "o.graph", "--resolution", "1e-300"]
+        capfd, [room, "-o", tmp_path / "o.graph", "--resolution", "1e-300", "--config", "plan"]
     )
     assert code == 0, stderr
     assert load_graph(tmp_path / "o.graph").n_vertices >= 1
+    code, stdout, stderr = run_main(
+        capfd, [room, "-o", tmp_path / "d.graph", "--resolution", "1e-300"]
+    )
+    assert_one_error_line(code, stdout, stderr, "no free space")
 
 
 def test_warnings_are_one_line_each(capfd, tmp_path):
@@ -342,7 +348,8 @@ def test_warnings_are_one_line_each(capfd, tmp_path):
     image[0:20, :] = 254
     image[23:27, 3:7] = 254
     code, stdout, stderr = run_main(
-        capfd, [write_pgm(tmp_path / "cut.pgm", image), "-o", tmp_path / "o.graph"]
+        capfd,
+        [write_pgm(tmp_path / "cut.pgm", image), "-o", tmp_path / "o.graph", "--config", "plan"],
     )
     assert code == 0 and len(stdout) == 1
     assert len(stderr) == 1 and stderr[0].startswith("topo-extract: warning: the largest free")
@@ -702,3 +709,19 @@ def test_set_values_that_broke_the_parser_give_one_line(capfd, tmp_path, item, m
     assert_one_error_line(code, stdout, stderr, "--set")
     assert stderr == [f"topo-extract: error: {message}"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["room.pgm"]
+
+
+def test_a_bundled_map_by_name_is_extracted_as_the_plan_it_is(capfd, tmp_path):
+    """`topo-extract office` gives the bundled graph (the plan preset); a config given
+    explicitly wins."""
+    code, stdout, stderr = run_main(capfd, ["office", "-o", tmp_path / "o.graph"])
+    assert code == 0, stderr
+    ours, shipped = load_graph(tmp_path / "o.graph"), load_graph(bundled_graph("office"))
+    assert (ours.n_vertices, ours.n_edges) == (shipped.n_vertices, shipped.n_edges)
+    robot = tmp_path / "robot.yaml"
+    robot.write_text("description: the defaults, the robot-map rules\n")
+    code, stdout, stderr = run_main(
+        capfd, ["office", "-o", tmp_path / "r.graph", "--config", robot]
+    )
+    assert code == 0, stderr
+    assert load_graph(tmp_path / "r.graph").n_vertices != shipped.n_vertices

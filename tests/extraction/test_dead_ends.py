@@ -94,6 +94,7 @@ def test_junctions_stay_and_zero_steps_is_a_no_op():
 def test_extract_moves_the_ends_and_keeps_the_invariants(min_distance, extension_m, ends):
     ex = extract(
         t_junction_map(),
+        "plan",
         resolution=0.05,
         spur_min_m=0.2,
         min_distance=min_distance,

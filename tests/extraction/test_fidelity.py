@@ -14,7 +14,7 @@ import cv2
 import numpy as np
 import pytest
 from conftest import ANCHOR_MAP_NAMES, REPORT
-from fidelity import compare, empty_cycles, misses
+from fidelity import compare, empty_cycles, misses, obstacles
 from graphs import four_vertex_line, route
 
 from extraction import extract, load_graph
@@ -61,17 +61,17 @@ def figures(extractions):
 #: edges matched, shipped edges joined), the table of docs/extraction.md
 FIGURES = {
     "1r5": (16, 15, 8, 7, 7),
-    "DIAG_floor1": (58, 57, 18, 11, 13),
-    "DIAG_labs": (19, 18, 5, 2, 2),
+    "DIAG_floor1": (70, 74, 23, 12, 14),
+    "DIAG_labs": (28, 30, 5, 2, 2),
     "broughton": (115, 123, 35, 15, 17),
-    "ctcv": (15, 16, 2, 0, 0),
+    "ctcv": (14, 14, 5, 0, 0),
     "cumberland": (37, 41, 35, 31, 35),
     "example": (26, 33, 22, 24, 26),
     "grid": (21, 36, 21, 32, 32),
     "move_base_arena": (10, 13, 3, 1, 1),
 }
 #: shipped cycles round no obstacle (as each config classes the image)
-EMPTY_SHIPPED_CYCLES = {"DIAG_floor1": 4, "broughton": 20}
+EMPTY_SHIPPED_CYCLES = {"broughton": 20}
 
 
 @pytest.mark.parametrize("name", ALL_MAPS)
@@ -120,7 +120,7 @@ def test_report_why_shipped_edges_miss(extractions, figures):
 @pytest.mark.parametrize("name", ALL_MAPS)
 def test_every_cycle_of_ours_goes_round_an_obstacle(extractions, name):
     ex, _ = extractions[name]
-    assert empty_cycles(ex.graph, ex.grid.classes != FREE) == []
+    assert empty_cycles(ex.graph, obstacles(ex)) == []
 
 
 def test_report_shipped_cycles_round_no_obstacle(extractions):

@@ -31,7 +31,9 @@ LENGTH_RTOL = 0.15
 @pytest.mark.parametrize("seed", SEEDS)
 def test_extracted_topology_matches_truth(seed):
     maze = make_maze(seed)
-    ex = extract(maze.image, resolution=maze.resolution)
+    # 0.6 m corridors drawn to the pixel: a clean plan (the plan preset; the robot-map
+    # defaults' clearance would fill them)
+    ex = extract(maze.image, "plan", resolution=maze.resolution)
     found = contract_degree2(graph_from_topograph(ex.graph))
     report = match_graphs(
         maze.truth, found, max_dist=maze.corridor_width_px, length_rtol=LENGTH_RTOL

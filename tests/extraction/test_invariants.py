@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import contextlib
 import warnings
+from functools import partial
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
-from fidelity import empty_cycles
+from fidelity import empty_cycles, obstacles
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -36,6 +37,10 @@ PROPERTY = settings(
     database=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
+
+
+#: pixel-scale drawings (1-px walls and corridors) are clean plans: the plan preset
+extract_plan = partial(extract, config="plan")
 
 
 def examples(n: int) -> settings:
@@ -214,8 +219,8 @@ def assert_cycle_graph(g) -> None:
     ids=["default", "subdivided", "merged"],
 )
 def test_bare_loop_is_a_cycle_graph(kind, params):
-    img = annulus(kind)
-    ex = extract_checked(img, **params)
+    img = annulus(kind)  # a few pixels wide: a drawn plan's (the robot's clearance fills it)
+    ex = extract_checked(img, "plan", **params)
     assert ex is not None
     check_invariants(ex)
     assert_cycle_graph(ex.graph)
@@ -225,7 +230,7 @@ def test_bare_loop_is_a_cycle_graph(kind, params):
 
 
 def test_bare_loop_without_spur_pruning_keeps_its_cycle():
-    ex = extract(annulus("circle"), spur_min_m=0, spur_clearance_factor=0)
+    ex = extract_plan(annulus("circle"), spur_min_m=0, spur_clearance_factor=0)
     check_invariants(ex)
     g = ex.graph
     # E - V + C = 1 independent cycle, whatever spurs remain
@@ -395,7 +400,7 @@ def test_crossing_of_one_pixel_diagonal_corridors():
     branch (no free cell beside it), so it stays, as one 4-way vertex. (1-px diagonal
     corridors are zero-width gaps, closed by default: plug_diagonal_gaps off keeps them.)"""
     img = x_of_diagonal_corridors()
-    ex = extract(img, plug_diagonal_gaps=False)
+    ex = extract_plan(img, plug_diagonal_gaps=False)
     sk = ex.skeleton
     blocks = sk[:-1, :-1] & sk[1:, :-1] & sk[:-1, 1:] & sk[1:, 1:]
     assert blocks.sum() == 1
@@ -409,12 +414,12 @@ def test_a_pixel_touching_a_wall_at_a_corner_makes_no_loop():
     (before plug_diagonal_gaps the skeleton looped through the zero-width gaps)."""
     img = np.zeros((40, 130), np.uint8)
     img[10:30, 10:120] = 254
-    clean = extract(img.copy(), resolution=0.05).graph
+    clean = extract_plan(img.copy(), resolution=0.05).graph
     img[9, 60] = 254  # the pit in the upper wall
     img[10, 60] = 0  # below it: touches the wall at (9, 59) and (9, 61), corners only
-    ex = extract(img, resolution=0.05)
+    ex = extract_plan(img, resolution=0.05)
     assert (ex.graph.n_vertices, ex.graph.n_edges) == (clean.n_vertices, clean.n_edges) == (2, 1)
-    looped = extract(img, resolution=0.05, plug_diagonal_gaps=False).graph
+    looped = extract_plan(img, resolution=0.05, plug_diagonal_gaps=False).graph
     assert (looped.n_vertices, looped.n_edges) == (4, 4)
 
 
@@ -425,10 +430,12 @@ def test_a_one_pixel_diagonal_wall_is_not_crossed():
     for k in range(5, 55):
         img[k, 59 - k] = 0
     assert (
-        extract(img, resolution=0.05, keep="all", plug_diagonal_gaps=False).graph.n_components()
+        extract_plan(
+            img, resolution=0.05, keep="all", plug_diagonal_gaps=False
+        ).graph.n_components()
         == 1
     )
-    ex = extract(img, resolution=0.05, keep="all")
+    ex = extract_plan(img, resolution=0.05, keep="all")
     assert ex.graph.n_components() == 2
     wall_side = np.add.outer(np.arange(60), np.arange(60)) < 59  # rows + cols < 59: upper left
     sides = {bool(wall_side[int(v.row), int(v.col)]) for v in ex.graph.vertices}
@@ -514,4 +521,4 @@ def test_generated_floors_with_specks(seed, style, thinning):
     extra = {"min_distance": 2, "dead_end_extension_m": 0.4} if thinning == "zhang-suen" else {}
     ex = extract_checked(img, resolution=0.05, thinning=thinning, **extra)
     check_invariants(ex)
-    assert empty_cycles(ex.graph, ex.grid.classes != FREE) == []
+    assert empty_cycles(ex.graph, obstacles(ex)) == []

@@ -8,6 +8,8 @@ every stage's constants are parameters, set by their flat documented names or as
 
 from __future__ import annotations
 
+import re
+
 import cv2
 import numpy as np
 import pytest
@@ -30,6 +32,7 @@ STAGE_NAMES = [
     "spurs",
     "merge",
     "relocate",
+    "merge_moved",
     "dead_ends",
     "loops",
     "crowded",
@@ -44,7 +47,7 @@ def signature(graph) -> list:
 
 
 def t_map(**params):
-    return extract(t_junction_map(), resolution=0.05, spur_min_m=0.2, **params)
+    return extract(t_junction_map(), "plan", resolution=0.05, spur_min_m=0.2, **params)
 
 
 def test_the_default_stages_and_one_timing_each():
@@ -194,3 +197,43 @@ def test_the_stage_constants_are_parameters():
     # a clearance gradient of 0 anchors almost nothing: the same graph here, other pixels
     a, b = t_map(), t_map(thin={"anchor_gradient": 0.0})
     assert not np.array_equal(a.stages["thinned"], b.stages["thinned"])
+
+
+def test_the_plan_preset_undoes_the_robot_map_rules(tmp_path):
+    from extraction.params import make_params, preset_names
+
+    assert preset_names() == ["plan"]
+    robot, plan = make_params(), make_params("plan")
+    assert robot.region.robot_radius_m == 0.2 and plan.region.robot_radius_m is None
+    assert robot.thin.open_space_m > 0 and plan.thin.open_space_m == 0
+    assert plan.spurs.keep_frontiers and not robot.spurs.keep_frontiers
+    # a config's base is read first; its own values win
+    (tmp_path / "mine.yaml").write_text("base: plan\nspur_min_m: 2.0\n")
+    mine = make_params(tmp_path / "mine.yaml")
+    assert mine.spurs.min_m == 2.0 and mine.thin.open_space_m == 0
+    # a base may be another config file, relative to the one naming it
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "more.yaml").write_text("base: ../mine.yaml\nopen_space_m: 3.0\n")
+    more = make_params(tmp_path / "sub" / "more.yaml")
+    assert (more.spurs.min_m, more.thin.open_space_m, more.region.robot_radius_m) == (
+        2.0,
+        3.0,
+        None,
+    )
+    assert make_params({"base": "plan"}).region.robot_radius_m is None
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("base: 3\n", "'base' must be a preset (plan) or a config file"),
+        ("base: nowhere.yaml\n", "nowhere.yaml"),
+        ("base: self.yaml\n", "'base' chains more than 4 configs"),
+    ],
+)
+def test_a_bad_base_names_the_file(tmp_path, text, message):
+    from extraction.params import make_params
+
+    (tmp_path / "self.yaml").write_text(text)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        make_params(tmp_path / "self.yaml")

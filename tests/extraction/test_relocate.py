@@ -26,7 +26,7 @@ def junctions(graph) -> list[tuple[int, int, int]]:
 
 
 def test_t_junction_moves_onto_the_corridor_centre_line():
-    ex = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2)
+    ex = extract(t_junction_map(), "plan", resolution=0.05, spur_min_m=0.2)
     assert junctions(ex.graph) == [(52, 14, 3)]
     check_invariants(ex)
     # the routes are straight: the stem's weight is its length from the centre line
@@ -37,7 +37,9 @@ def test_t_junction_moves_onto_the_corridor_centre_line():
 
 
 def test_without_relocation_the_junction_bends_into_the_stem():
-    ex = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2, relocate_junctions=False)
+    ex = extract(
+        t_junction_map(), "plan", resolution=0.05, spur_min_m=0.2, relocate_junctions=False
+    )
     ((col, row, degree),) = junctions(ex.graph)
     assert (col, degree) == (52, 3) and row >= 14 + 4
 
@@ -47,7 +49,7 @@ def test_symmetric_crossing_stays_where_it_is():
     img[26:35, 3:58] = 255
     img[3:58, 26:35] = 255
     for relocate in (True, False):
-        g = extract(img, resolution=0.05, spur_min_m=0.2, relocate_junctions=relocate).graph
+        g = extract(img, "plan", resolution=0.05, spur_min_m=0.2, relocate_junctions=relocate).graph
         assert junctions(g) == [(30, 30, 4)]
 
 
@@ -160,7 +162,7 @@ def test_take_over_refused_when_the_new_route_would_cross_an_obstacle():
 
 
 def test_ids_stay_python_ints():
-    g = extract(t_junction_map(), resolution=0.05, spur_min_m=0.2).graph
+    g = extract(t_junction_map(), "plan", resolution=0.05, spur_min_m=0.2).graph
     assert all(type(nb.id) is int for v in g.vertices for nb in v.neighbors)
     assert all(type(e.u) is int and type(e.v) is int for e in g.edges)
 

@@ -1,23 +1,17 @@
-"""The rules for robot maps (configs/robot_map.yaml), each on a small hand-built map
-(0.05 m/px, robot radius 0.2 m = 4 px): the region of a map cropped at its walls,
+"""The rules for robot maps (the defaults), each on a small hand-built map (0.05 m/px,
+robot radius 0.2 m = 4 px): the region of a map cropped at its walls,
 specks, dotted walls, frontiers, racks with free cells inside, narrow gaps, octants."""
 
 from __future__ import annotations
 
-from functools import partial
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from extraction import ExtractionError
-from extraction import extract as extract_with
+from extraction import ExtractionError, extract
 from extraction.graph.model import assign_octants
 from extraction.quality import graph_quality
 
 FREE, OCC, UNK = 254, 0, 205
-ROBOT_MAP = Path(__file__).resolve().parents[2] / "configs" / "robot_map.yaml"
-extract = partial(extract_with, config=ROBOT_MAP)
 
 
 def canvas(h: int, w: int, fill: int = UNK) -> np.ndarray:

@@ -1,21 +1,18 @@
-"""The real-map figures (benchmarks/real_maps.py) on 20 generated SLAM-like maps with
-configs/robot_map.yaml: laser-ray fans, dotted walls, unknown fringe, specks, and crops
+"""The real-map figures (benchmarks/real_maps.py) on 20 generated SLAM-like maps at the
+defaults: laser-ray fans, dotted walls, unknown fringe, specks, and crops
 at the walls or free space outside (benchmarks/slam_floors.py prints the figures)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 from slam_floors import floor_cases, floor_misses
 
-ROBOT_MAP = Path(__file__).resolve().parents[2] / "configs" / "robot_map.yaml"
 CASES = floor_cases(20)
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_generated_slam_map_meets_the_real_map_figures(case):
-    assert floor_misses(case, ROBOT_MAP) == []
+    assert floor_misses(case) == []
 
 
 def test_the_cases_cover_every_artefact():

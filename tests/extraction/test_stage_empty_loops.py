@@ -66,7 +66,7 @@ def test_a_rotated_generated_office_has_no_loop_round_nothing():
     of one junction cluster, which was traced as a loop round nothing (two parallel
     edges of 2 and 3 px); every loop now goes round an obstacle."""
     image = np.ascontiguousarray(np.rot90(draw_floor(2, style="office")))
-    ex = extract(image, resolution=0.05)
+    ex = extract(image, "plan", resolution=0.05)
     g = ex.graph
     pairs = [tuple(sorted((e.u, e.v))) for e in g.edges]
     assert len(pairs) == len(set(pairs))
