@@ -178,9 +178,10 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
         _, nearest = cv2.distanceTransformWithLabels(
             out.astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
         )
-        zr, zc = np.nonzero(~out)
-        where = np.zeros(int(nearest.max()) + 1, dtype=np.int64)
-        where[nearest[zr, zc]] = np.arange(len(zr))
+        # int32 throughout: a map has fewer than 2**31 pixels (load.MAX_PIXELS)
+        zr, zc = (a.astype(np.int32) for a in np.nonzero(~out))
+        where = np.zeros(int(nearest.max()) + 1, dtype=np.int32)
+        where[nearest[zr, zc]] = np.arange(len(zr), dtype=np.int32)
         near = where[nearest]  # index into (zr, zc) per pixel
         near_comp = comp[zr, zc][near]
         pairs = []  # (hole, gap, hole-side pixel, other pixel) per candidate
