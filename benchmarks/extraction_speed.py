@@ -2,6 +2,7 @@
 ``skeletonize`` alone on the same images, interleaved, the minimum of several runs.
 
     python benchmarks/extraction_speed.py [--repeat 7] [--config defaults|maps|PATH]
+                                          [--anchors DIR]
 
 For every anchor map, each round times ``extract(map.yaml, config)`` and then
 ``skimage.morphology.skeletonize`` on the image's free mask (pixels >= 250), so
@@ -12,6 +13,8 @@ configs/maps/<name>.yaml) or one config file for every map. Target (issue 12): o
 DIAG_floor1 + broughton together, ratio <= 1.0; prints PASS/FAIL and exits 1 on a
 miss, 2 if the data root is missing. scikit-image's version is printed: the
 reference is pinned in pyproject.toml's dev extra. Run it on a quiet machine.
+``--anchors``: patrolling_sim's anchor folder (default: ``anchors/patrolling_sim``
+under the data root).
 """
 
 from __future__ import annotations
@@ -73,12 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--config", default="defaults", help="defaults (default), maps, or a config file"
     )
+    ap.add_argument("--anchors", type=Path, help="patrolling_sim's anchor folder")
     args = ap.parse_args(argv)
     if args.repeat < 1:
         print("extraction_speed: --repeat must be >= 1", file=sys.stderr)
         return 2
     try:
-        anchors = anchors_dir()
+        anchors = args.anchors or anchors_dir()
     except DataMissingError as exc:
         print(f"extraction_speed: {exc}", file=sys.stderr)
         return 2
@@ -89,7 +93,11 @@ def main(argv: list[str] | None = None) -> int:
         yaml_path = folder / f"{name}.yaml"
         config = config_for(name, args.config)
         params = {"image": "ctcv.pgm", "resolution": 0.05} if name == "ctcv" else {}
-        grey = cv2.imread(str(folder / ("ctcv.pgm" if name == "ctcv" else f"{name}.pgm")), 0)
+        image = folder / ("ctcv.pgm" if name == "ctcv" else f"{name}.pgm")
+        grey = cv2.imread(str(image), cv2.IMREAD_GRAYSCALE)
+        if grey is None:
+            print(f"extraction_speed: {image}: missing or unreadable", file=sys.stderr)
+            return 2
         mask = grey >= 250
         t_pipe, t_skel = interleaved_minimum(
             lambda y=yaml_path, c=config, p=params: extract(y, c, **p),

@@ -43,12 +43,15 @@ def bundled_graph(name: str = DEFAULT_MAP) -> Path:
     return _folder(name) / f"{name}.graph"
 
 
+def is_bundled_name(source: str | os.PathLike) -> bool:
+    """Whether ``source`` names a bundled map (and no file of that name exists)."""
+    text = os.fspath(source)
+    return text in bundled_names() and not Path(text).exists()
+
+
 def resolve_map(source: str | os.PathLike) -> Path:
     """A path as given, or the YAML of the bundled map of that name."""
-    text = os.fspath(source)
-    if text in bundled_names() and not Path(text).exists():
-        return bundled_map(text)
-    return Path(text)
+    return bundled_map(os.fspath(source)) if is_bundled_name(source) else Path(source)
 
 
 def rebuild(docs: Path | None = None) -> None:

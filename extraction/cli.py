@@ -72,7 +72,7 @@ def run(argv: list[str] | None = None) -> str:
     from topo_base.atomic import atomic_write_many
 
     from .bundled import CONFIG as BUNDLED_CONFIG
-    from .bundled import resolve_map
+    from .bundled import is_bundled_name, resolve_map
     from .graph import SUPPORTED_SUFFIXES, graph_text
     from .params import make_params
     from .pipeline import extract
@@ -92,7 +92,7 @@ def run(argv: list[str] | None = None) -> str:
         overrides["resolution"] = args.resolution
     source = resolve_map(args.map)
     # a bundled map (given by name) is a clean plan: its own preset unless --config
-    bundled = os.fspath(source) != os.fspath(args.map)
+    bundled = is_bundled_name(args.map)
     config = BUNDLED_CONFIG if args.config is None and bundled else args.config
     params = make_params(config, overrides_label="--set", **overrides)
     _check_destinations(

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field, fields, is_dataclass, replace
-from pathlib import Path
 
-from topo_base.config import did_you_mean, read_mapping
+from topo_base.config import did_you_mean
 
+from .config_files import config_chain, preset_names
 from .kernels.clusters import MAX_ROUNDS as CLUSTER_ROUNDS
 from .params_check import check
 
@@ -159,6 +159,18 @@ class RelocateParams:
     max_shift: float = 1.5
     tolerance: float = 2.0
     fallback: list[float] | None = field(default_factory=lambda: [*RELOCATE_FALLBACK])
+
+    def line_fits(self) -> dict:
+        """The line-fitting constants as keyword arguments of ``relocate_junctions`` and
+        ``merge_close_junctions`` (the merge fits its branches the same way)."""
+        fallback = None if self.fallback is None else (self.fallback[0], self.fallback[1])
+        return {
+            "near": self.near,
+            "far": self.far,
+            "max_shift": self.max_shift,
+            "tolerance": self.tolerance,
+            "fallback": fallback,
+        }
 
 
 @dataclass
@@ -337,45 +349,6 @@ def _collect(mapping: dict, where: str, out: dict[str, tuple[object, str, str]])
             raise _unknown_key(key, where)
 
 
-#: presets shipped with the package (docs/extraction.md, "Presets"): a config named by
-#: one (no file of that name) is that preset, and a config's ``base:`` may name one
-PRESETS_DIR = Path(__file__).resolve().parent / "presets"
-#: how deep ``base:`` may chain configs
-MAX_BASE_DEPTH = 4
-
-
-def preset_names() -> list[str]:
-    """The presets' names (``plan``: the rules for clean plans)."""
-    return sorted(p.stem for p in PRESETS_DIR.glob("*.yaml"))
-
-
-def _config_path(config: str | os.PathLike) -> Path:
-    path = Path(config)
-    if not path.exists() and os.fspath(config) in preset_names():
-        return PRESETS_DIR / f"{os.fspath(config)}.yaml"
-    return path
-
-
-def _config_chain(path: Path, where: str, depth: int = 0) -> list[tuple[dict, str]]:
-    """(mapping, where) of a config file and, first, the configs its ``base:`` names."""
-    return _with_base(read_mapping(path), where, path.parent, depth)
-
-
-def _with_base(mapping: dict, where: str, folder: Path, depth: int) -> list[tuple[dict, str]]:
-    base = mapping.pop("base", None)
-    if base is None:
-        return [(mapping, where)]
-    if not isinstance(base, str) or not base:
-        raise ValueError(
-            f"{where}: 'base' must be a preset ({', '.join(preset_names())}) or a config "
-            f"file (relative to this one), got {base!r}"
-        )
-    if depth >= MAX_BASE_DEPTH:
-        raise ValueError(f"{where}: 'base' chains more than {MAX_BASE_DEPTH} configs")
-    path = PRESETS_DIR / f"{base}.yaml" if base in preset_names() else folder / base
-    return [*_config_chain(path, str(path), depth + 1), (mapping, where)]
-
-
 def make_params(config=None, *, overrides_label: str = "extract()", **overrides) -> Params:
     """Params from a YAML path (or a preset's name), a dict or Params, then keyword
     overrides; checks names and values. A config's ``base: NAME`` (a preset, or a
@@ -390,10 +363,10 @@ def make_params(config=None, *, overrides_label: str = "extract()", **overrides)
     if config is not None:
         if isinstance(config, (str, os.PathLike)):
             where = str(config)
-            for mapping, origin in _config_chain(_config_path(config), where):
+            for mapping, origin in config_chain(config, where):
                 _collect(mapping, origin, values)
         elif isinstance(config, dict):
-            for mapping, origin in _with_base(dict(config), where, Path.cwd(), 0):
+            for mapping, origin in config_chain(config, where):
                 _collect(mapping, origin, values)
         elif isinstance(config, Params):  # by the names an error would show
             _collect({SHOWN.get(k, k): v for k, v in config.settings().items()}, where, values)

@@ -157,7 +157,8 @@ def extract(
     """Extract the topological graph of a grid map; returns an :class:`Extraction`.
 
     ``source``: a ROS map YAML, an image path (PGM/PNG/...) or a numpy array
-    (uint8 greyscale, or bool with True = free); ``config``: a YAML path, a dict
+    (uint8 greyscale, or bool with True = free); ``config``: a YAML path, a preset's
+    name (``"plan"``: a clean drawn plan; the defaults serve robot maps), a dict
     or :class:`Params`; keyword arguments override both (flat names such as
     ``min_distance=2``, or a section: ``relocate={"near": 0.5}``). ``stages``: a
     :class:`Pipeline` or a list of :class:`Stage` to run instead of :data:`STAGES`.

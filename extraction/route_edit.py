@@ -62,11 +62,15 @@ class Fit:
 
 
 def fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> Fit | None:
-    s = arc_lengths(route)
+    """The line fitted to ``route``'s pixels ``near`` to ``far`` x ``clear`` px along it
+    (from its first pixel), or None if fewer than 3 lie there."""
+    # every step is at least 1 px long: pixels past index far x clear lie past the window
+    head = route[: int(far * clear) + 2]
+    s = arc_lengths(head)
     window = (s >= near * clear) & (s <= far * clear)
     if window.sum() < 3:
         return None
-    return Fit(route, fit_line(route[window].astype(float)), int(np.argmax(window)))
+    return Fit(route, fit_line(head[window].astype(float)), int(np.argmax(window)))
 
 
 class RouteEditor:
@@ -89,8 +93,14 @@ class RouteEditor:
                 self.incident[b.v].append(i)
 
     def clearance(self, vid: int) -> float:
+        """The clearance (px, at least 1) at ``vid``'s position."""
         c, r = self.positions[vid]
         return max(float(self.dist[r, c]), 1.0)
+
+    def clearances(self) -> np.ndarray:
+        """:meth:`clearance` of every vertex, as an array."""
+        pos = np.asarray(self.positions, dtype=np.int64).reshape(-1, 2)
+        return np.maximum(self.dist[pos[:, 1], pos[:, 0]].astype(float), 1.0)
 
     def at(self, vid: int) -> list[int]:
         return list(self.incident[vid])
@@ -201,6 +211,7 @@ class RouteEditor:
             )
         self.incident[keep].remove(link)
         self.incident[gone] = []
+        self.pixels[gone] = np.zeros((0, 2), dtype=np.int64)  # its cluster went with the link
         self.branches[link] = None
         self.positions[keep] = q
         self.pixels[keep] = np.array([q], dtype=np.int64)

@@ -74,6 +74,12 @@ class State:
         clearance = self.params.region.clearance_px(self.grid.info.resolution)
         return min(clearance, float(self.grid.classes.size))
 
+    @property
+    def passable(self) -> np.ndarray:
+        """Where a stage may draw a new route line: cells at least the robot's clearance
+        (and 1 px) from every non-free cell (every free cell without a clearance)."""
+        return self.dist >= max(self.clearance_px, 1.0)
+
     def px(self, metres: float) -> float:
         """Metres to pixels at the map's resolution, at most the map's pixel count (a tiny
         resolution cannot overflow)."""

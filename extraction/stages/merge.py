@@ -3,8 +3,8 @@ leave it along their own corridors.
 
 A crossing of two corridors thins into two 3-way junctions a few pixels apart,
 and a cluttered room into junctions closer than a robot can tell apart. The pair
-becomes one vertex where the branches' centre lines meet (else at the middle of
-the short edge); the short edge goes, and each branch is rejoined to the new vertex
+becomes one vertex at the middle of the short edge (else where the branches'
+centre lines meet, else at one of the two); the short edge goes, and each branch is rejoined to the new vertex
 by a straight pixel line to where its own corridor begins (a clearance or so out):
 each neighbour's direction is then where its route leaves the vertex, and no two
 routes share pixels.
@@ -16,7 +16,7 @@ import numpy as np
 
 from ..branches import Skeleton, renumber
 from ..graph import MAX_DEGREE
-from ..params import MergeParams, RelocateParams
+from ..params import RELOCATE_FALLBACK, MergeParams, RelocateParams
 from ..route_edit import Fit, RouteEditor, fit_branch, meeting_point
 from ..state import State
 
@@ -27,19 +27,14 @@ def run(state: State) -> None:
     length_px = state.px(p.length_m) if p.length_m else 0.0
     if p.factor <= 0 and length_px <= 0:
         return
-    r = state.params.relocate
     state.branches, state.skeleton = merge_close_junctions(
         state.branches,
         state.skeleton,
-        state.dist >= max(state.clearance_px, 1.0),
+        state.passable,
         state.dist,
         factor=p.factor,
         length_px=length_px,
-        near=r.near,
-        far=r.far,
-        fallback=None if r.fallback is None else (r.fallback[0], r.fallback[1]),
-        tolerance=r.tolerance,
-        max_shift=r.max_shift,
+        **state.params.relocate.line_fits(),
     )
 
 
@@ -52,7 +47,7 @@ def merge_close_junctions(
     length_px: float = 0.0,
     near: float = RelocateParams.near,
     far: float = RelocateParams.far,
-    fallback: tuple[float, float] | None = (0.3, 0.8),
+    fallback: tuple[float, float] | None = RELOCATE_FALLBACK,
     tolerance: float = RelocateParams.tolerance,
     max_shift: float = RelocateParams.max_shift,
 ) -> tuple[Skeleton, np.ndarray]:
@@ -61,8 +56,9 @@ def merge_close_junctions(
 
     ``free``: where the new straight lines may run. Branch lines are fitted ``near`` to
     ``far`` clearances out from each old junction (else the ``fallback`` window); the
-    merged vertex stands where they meet within ``tolerance`` px if that is within
-    ``max_shift`` clearances of the short edge's middle, else at that middle. A pair
+    merged vertex stands at the short edge's middle if the new lines are accepted
+    there, else where the lines meet within ``tolerance`` px (if that is within
+    ``max_shift`` clearances of the middle), else at one of the two junctions. A pair
     stays apart if either has a loop, they share another edge, the merged degree would
     exceed 8 (``MAX_DEGREE``), or the new lines would touch other routes or leave the
     free space.
@@ -88,12 +84,13 @@ def _shortest_link(
     """The shortest branch between two junctions that qualifies for a merge, or None."""
     best, best_len = None, np.inf
     deg = np.array([len(i) for i in ed.incident])
+    clear = ed.clearances()
     for i, b in enumerate(ed.branches):
         if b is None or i in refused or b.u == b.v or deg[b.u] < 3 or deg[b.v] < 3:
             continue
         if deg[b.u] + deg[b.v] - 2 > MAX_DEGREE:
             continue
-        limit = max(factor * max(ed.clearance(b.u), ed.clearance(b.v)), length_px)
+        limit = max(factor * max(clear[b.u], clear[b.v]), length_px)
         if b.length >= limit or b.length >= best_len:
             continue
         best, best_len = i, b.length

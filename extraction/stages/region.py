@@ -22,6 +22,12 @@ SMALL_REGION_RATIO = 10
 SURROUNDING_BORDER_SHARE = 0.9
 #: rounds of speck cuts (two specks cut to each other are one speck in the next round)
 CUT_ROUNDS = 4
+#: the offsets of OpenCV's 5x5 distance mask (DIST_MASK_5): a pixel's label can only come
+#: from a zero pixel at one of them (and the centre)
+MASK5_REACH = np.array(
+    [[0, 1, 0, 1, 0], [1, 1, 1, 1, 1], [0, 1, 1, 1, 0], [1, 1, 1, 1, 1], [0, 1, 0, 1, 0]],
+    dtype=np.uint8,
+)
 
 
 def run(state: State) -> None:
@@ -174,23 +180,28 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
         small[0] = False  # label 0 is the region itself
         if not small.any():
             break
-        # each region pixel's nearest non-region pixel, and that pixel's component
+        # each region pixel's nearest non-region pixel, and that pixel's component. Only
+        # non-region pixels within the distance mask's reach of the region can be one:
+        # the others (the inside of big obstacles) are left out, which changes no label
+        rim = ~out & (cv2.dilate(out.astype(np.uint8), MASK5_REACH) > 0)
         _, nearest = cv2.distanceTransformWithLabels(
-            out.astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+            (~rim).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
         )
         # int32 throughout: a map has fewer than 2**31 pixels (load.MAX_PIXELS)
-        zr, zc = (a.astype(np.int32) for a in np.nonzero(~out))
+        zr, zc = (a.astype(np.int32) for a in np.nonzero(rim))
         where = np.zeros(int(nearest.max()) + 1, dtype=np.int32)
         where[nearest[zr, zc]] = np.arange(len(zr), dtype=np.int32)
-        near = where[nearest]  # index into (zr, zc) per pixel
-        near_comp = comp[zr, zc][near]
+        rim_comp = comp[zr, zc]
+        # region pixels (never on the padding) in raster order, and their nearest rim pixel
+        rr, rc = (a.astype(np.int32) for a in np.nonzero(out))
+        near_a = where[nearest[rr, rc]]  # index into (zr, zc)
         pairs = []  # (hole, gap, hole-side pixel, other pixel) per candidate
         for dr, dc in ((0, 1), (1, 0)):
-            a = (slice(0, out.shape[0] - dr), slice(0, out.shape[1] - dc))
-            b = (slice(dr, None), slice(dc, None))
-            ca, cb = near_comp[a], near_comp[b]
-            both = out[a] & out[b] & (ca != cb) & (small[ca] | small[cb])
-            ia, ib = near[a][both], near[b][both]
+            br, bc = rr + dr, rc + dc  # the 4-neighbour right or below
+            near_b = where[nearest[br, bc]]
+            ca, cb = rim_comp[near_a], rim_comp[near_b]
+            both = out[br, bc] & (ca != cb) & (small[ca] | small[cb])
+            ia, ib = near_a[both], near_b[both]
             gap = np.hypot(zr[ia] - zr[ib], zc[ia] - zc[ib])
             for side, other in ((ia, ib), (ib, ia)):
                 holes = comp[zr[side], zc[side]]

@@ -31,20 +31,15 @@ from ..state import State
 
 
 def run(state: State) -> None:
-    """Replaces ``branches`` and ``skeleton`` (when ``relocate_junctions`` is on)."""
+    """Replaces ``branches`` and ``skeleton`` (when ``relocate_junctions`` is on). New
+    lines stay on free cells; a move is at most ``max_shift`` clearances (holding the
+    lines to the robot's clearance too, as the merge does, lowers cumberland's
+    figures)."""
     p = state.params.relocate
     if not p.enabled:
         return
     state.branches, state.skeleton = relocate_junctions(
-        state.branches,
-        state.skeleton,
-        state.free,
-        state.dist,
-        near=p.near,
-        far=p.far,
-        max_shift=p.max_shift,
-        tolerance=p.tolerance,
-        fallback=None if p.fallback is None else (p.fallback[0], p.fallback[1]),
+        state.branches, state.skeleton, state.free, state.dist, **p.line_fits()
     )
 
 

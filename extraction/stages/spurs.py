@@ -67,16 +67,29 @@ def drop_unserving_dead_ends(
     each judged again against the routes left by the drops before it. A junction keeps
     two branches. Returns the skeleton and the pixels removed."""
     sk = sk.copy()
-    routes = np.zeros(free.shape, dtype=np.int32)  # routes through every pixel
-    for b in sk.branches:
-        np.add.at(routes, (b.path[:, 1], b.path[:, 0]), 1)
+    h, w = free.shape
+    reach = int(np.ceil(cover_px)) + 1
+    count = np.zeros(free.shape, dtype=np.int32)  # routes within cover_px of each cell
+
+    def near(route: np.ndarray) -> tuple[tuple[slice, slice], np.ndarray]:
+        """The window round ``route`` and, in it, its cells within cover_px of it."""
+        lo = np.maximum(route.min(axis=0) - reach, 0)
+        hi = np.minimum(route.max(axis=0) + reach + 1, (w, h))
+        box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+        away = np.ones((hi[1] - lo[1], hi[0] - lo[0]), np.uint8)
+        away[route[:, 1] - lo[1], route[:, 0] - lo[0]] = 0
+        return box, cv2.distanceTransform(away, cv2.DIST_L2, 3) <= cover_px
+
+    def add(branches, sign: int) -> None:
+        for b in branches:
+            box, mask = near(b.path)
+            count[box] += sign * mask
 
     def served(route: np.ndarray) -> int:
-        np.subtract.at(routes, (route[:, 1], route[:, 0]), 1)  # the others' routes
-        area = served_alone(free, cover_px, route, others_image=routes)
-        np.add.at(routes, (route[:, 1], route[:, 0]), 1)
-        return area
+        box, mask = near(route)
+        return int(np.sum(mask & (count[box] == 1) & free[box]))
 
+    add(sk.branches, 1)
     deg = sk.degrees()
     order = sorted(
         (served(b.path), k, b)
@@ -95,8 +108,11 @@ def drop_unserving_dead_ends(
         tip, junction = dead_end_sides(b, deg)
         if deg[tip] != 1 or deg[junction] < 3 or served(b.path) >= max_area_px:
             continue
-        np.subtract.at(routes, (b.path[:, 1], b.path[:, 0]), 1)
+        before = {id(o): o for o in sk.branches}
         removed.extend(drop_dead_ends(sk, [i], deg, keep))
+        after = {id(o): o for o in sk.branches}
+        add([o for k, o in before.items() if k not in after], -1)  # dropped, merged
+        add([o for k, o in after.items() if k not in before], 1)  # merged through
     if not removed:
         return sk, np.zeros((0, 2), np.int64)
     return renumber(sk, keep), np.vstack(removed)
@@ -140,8 +156,10 @@ def served_alone(
     ``others_image``, a full-map count image (> 0 where a route passes)."""
     h, w = free.shape
     reach = int(np.ceil(cover_px)) + 1
-    lo = np.maximum(mine.min(axis=0) - reach, 0)
-    hi = np.minimum(mine.max(axis=0) + reach + 1, (w, h))
+    # the cells mine may serve lie within reach of it; the others that may serve them
+    # too, within twice that
+    lo = np.maximum(mine.min(axis=0) - 2 * reach, 0)
+    hi = np.minimum(mine.max(axis=0) + 2 * reach + 1, (w, h))
     box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
     if others_image is not None:
         taken = others_image[box] > 0

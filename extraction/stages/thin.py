@@ -77,9 +77,20 @@ def open_space_posts(
     rows, cols = cy * step + k // step, cx * step + k % step
     order = np.argsort(-value[cy, cx], kind="stable")
     pts = np.stack([cols, rows], axis=1)[order]
+    cell = np.stack([cy, cx], axis=1)[order]
+    # two posts closer than half a spacing lie in the same or neighbouring lattice cells,
+    # each of which holds one post: a pass over the posts (not pixels), 8 checks each
+    kept_at: dict[tuple[int, int], int] = {}
     kept: list[int] = []
-    for i in range(len(pts)):  # one pass over the posts (a few per hall), not pixels
-        if not kept or np.hypot(*(pts[kept] - pts[i]).T).min() >= step / 2:
+    for i, (y, x) in enumerate(cell.tolist()):
+        close = False
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                j = kept_at.get((y + dy, x + dx))
+                if j is not None and np.hypot(*(pts[j] - pts[i])) < step / 2:
+                    close = True
+        if not close:
+            kept_at[(y, x)] = i
             kept.append(i)
     return pts[kept].astype(np.int64)
 

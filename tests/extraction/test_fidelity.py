@@ -61,7 +61,7 @@ def figures(extractions):
 #: edges matched, shipped edges joined), the table of docs/extraction.md
 FIGURES = {
     "1r5": (16, 15, 8, 7, 7),
-    "DIAG_floor1": (70, 74, 23, 12, 14),
+    "DIAG_floor1": (66, 70, 22, 12, 13),
     "DIAG_labs": (28, 30, 5, 2, 2),
     "broughton": (115, 123, 35, 15, 17),
     "ctcv": (14, 14, 5, 0, 0),

@@ -228,12 +228,30 @@ def test_the_plan_preset_undoes_the_robot_map_rules(tmp_path):
     [
         ("base: 3\n", "'base' must be a preset (plan) or a config file"),
         ("base: nowhere.yaml\n", "nowhere.yaml"),
-        ("base: self.yaml\n", "'base' chains more than 4 configs"),
+        ("base: self.yaml\n", "leads back to a config already read (a cycle)"),
     ],
 )
 def test_a_bad_base_names_the_file(tmp_path, text, message):
     from extraction.params import make_params
 
     (tmp_path / "self.yaml").write_text(text)
-    with pytest.raises(ValueError, match=re.escape(message)):
+    with pytest.raises(ValueError, match=re.escape(message)) as caught:
         make_params(tmp_path / "self.yaml")
+    assert str(tmp_path / "self.yaml") in str(caught.value)
+
+
+def test_a_chain_of_bases_stops_at_four_and_the_preset_name_wins(tmp_path, monkeypatch):
+    from extraction.params import make_params
+
+    for k in range(1, 5):  # c1 -> c2 -> c3 -> c4: four configs, read
+        (tmp_path / f"c{k}.yaml").write_text(f"base: c{k + 1}.yaml\n" if k < 4 else "")
+    assert make_params(tmp_path / "c1.yaml").region.robot_radius_m == 0.2
+    (tmp_path / "c4.yaml").write_text("base: c5.yaml\n")
+    (tmp_path / "c5.yaml").write_text("")
+    with pytest.raises(ValueError, match="chains more than 4 configs"):
+        make_params(tmp_path / "c1.yaml")
+    # a file named like a preset does not hide it; ./plan names the file
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "plan").write_text("spur_min_m: 3.0\n")
+    assert make_params("plan").region.robot_radius_m is None
+    assert make_params("./plan").spurs.min_m == 3.0

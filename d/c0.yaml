@@ -1,0 +1,1 @@
+base: c1.yaml

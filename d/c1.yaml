@@ -1,0 +1,1 @@
+base: c2.yaml

@@ -1,0 +1,1 @@
+base: c3.yaml

@@ -1,0 +1,1 @@
+base: c4.yaml

@@ -1,0 +1,1 @@
+base: c5.yaml

@@ -1,0 +1,1 @@
+base: c6.yaml
