@@ -49,6 +49,7 @@ def meeting_point(
 
 
 def fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(centre, unit direction) of the total-least-squares line through ``points``."""
     centre = points.mean(axis=0)
     _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
     return centre, vt[0]

@@ -123,8 +123,11 @@ def pixel_line(a: tuple[int, int], b: tuple[int, int]) -> np.ndarray:
 
 def arc_lengths(path: np.ndarray) -> np.ndarray:
     """Metric length (px) from the first pixel of an 8-connected path to each of its pixels."""
-    steps = np.abs(np.diff(path, axis=0))
-    return np.r_[0.0, np.cumsum(np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0))]
+    out = np.zeros(len(path))
+    if len(path) > 1:
+        steps = np.abs(np.diff(path, axis=0))
+        np.cumsum(np.where(steps.min(axis=1) > 0, np.sqrt(2.0), 1.0), out=out[1:])
+    return out
 
 
 def path_length(path: np.ndarray) -> tuple[int, float]:

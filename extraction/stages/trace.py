@@ -44,12 +44,13 @@ def trace_branches(
         return np.stack([idx % w - 1 + left, idx // w - 1 + top], axis=1).astype(np.int64)
 
     rep_px = to_map(reps)
+    all_pts = to_map(flat_path)  # every chain's pixels at once, sliced below
     branches: list[Branch] = []
     for k in range(len(starts)):
         seg = flat_path[offsets[k] : offsets[k + 1]]
         u = int(lab_flat[seg[0]])
         v = int(lab_flat[seg[-1]])
-        pts = to_map(seg)
+        pts = all_pts[offsets[k] : offsets[k + 1]]
         # Routes run from representative pixel to representative pixel; a chain that
         # leaves a junction cluster from another of its pixels is joined to the
         # representative through the cluster, so the route stays 8-connected.
@@ -61,6 +62,6 @@ def trace_branches(
     ids = lab_flat[vertex_flat]
     order = np.argsort(ids, kind="stable")
     splits = np.flatnonzero(np.diff(ids[order])) + 1
-    vertex_pixels = [to_map(vertex_flat[order][s]) for s in np.split(np.arange(len(order)), splits)]
+    vertex_pixels = np.split(to_map(vertex_flat[order]), splits)
     positions = [(int(c), int(r)) for c, r in rep_px]
     return Skeleton(positions, branches, vertex_pixels)

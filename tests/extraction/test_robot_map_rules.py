@@ -222,3 +222,18 @@ def test_a_dead_end_that_serves_little_goes_and_a_room_stays():
     assert vertices_in(ex.graph, slice(52, 112), slice(228, 288)) == 1  # the room's
     kept = extract(img, spurs={"serve_m2": 0})
     assert vertices_in(kept.graph, slice(52, 131), slice(140, 176)) == 1
+
+
+def test_open_space_posts_on_a_drawn_clearance_map():
+    from extraction.stages.thin import open_space_posts
+
+    dist = np.zeros((20, 30), np.float32)
+    mask = np.ones_like(dist, dtype=bool)
+    dist[5, 5] = 9.0  # lattice cell (0, 0): its centre (5, 5) is clear enough
+    dist[3, 17] = 8.0  # cell (0, 1): centre (5, 15) is not; its clearest pixel is
+    dist[14, 11] = 7.0  # cell (1, 1): its clearest pixel, over 10 px from the others
+    dist[12, 9] = 6.5  # cell (1, 0): 2.8 px from (11, 14), under half a spacing: goes
+    posts = open_space_posts(dist, mask, spacing=10, min_clearance=5.0)
+    assert posts.tolist() == [[5, 5], [17, 3], [11, 14]]
+    assert open_space_posts(dist, mask, spacing=10, min_clearance=9.0).tolist() == []
+    assert open_space_posts(dist, ~mask, spacing=10, min_clearance=1.0).tolist() == []
