@@ -132,12 +132,15 @@ def join(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     return shortcut(np.vstack([first, second[1:]]))
 
 
-def merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
-    """Replace the two branches at degree-2 vertex ``vid`` by one, in place: ``sk`` is a
-    working copy its caller owns (``keep[vid]`` is cleared)."""
-    idx = [i for i, b in enumerate(sk.branches) if b.u == vid or b.v == vid]
+def merge_through(sk: Skeleton, vid: int, keep: np.ndarray, idx: list[int] | None = None) -> bool:
+    """Replace the two branches at degree-2 vertex ``vid`` by one, appended, in place:
+    ``sk`` is a working copy its caller owns (``keep[vid]`` is cleared). ``idx``: the
+    indices of ``vid``'s branches, ascending, if the caller knows them. Returns whether
+    it merged."""
+    if idx is None:
+        idx = [i for i, b in enumerate(sk.branches) if b.u == vid or b.v == vid]
     if len(idx) != 2 or idx[0] == idx[1]:
-        return
+        return False
     a, b = sk.branches[idx[0]], sk.branches[idx[1]]
     pa = a.path if a.v == vid else a.path[::-1]  # ... -> vid
     pb = b.route_from(vid)  # vid -> ...
@@ -145,12 +148,13 @@ def merge_through(sk: Skeleton, vid: int, keep: np.ndarray) -> None:
     end = b.other_end(vid)
     if start == end and start != vid:
         # merging would create a self-loop: vid stays as the loop's midway vertex
-        return
+        return False
     merged = Branch(start, end, join(pa, pb))
     for i in sorted(idx, reverse=True):
         sk.branches.pop(i)
     sk.branches.append(merged)
     keep[vid] = False
+    return True
 
 
 def dead_end_sides(b: Branch, deg: np.ndarray) -> tuple[int, int]:
@@ -184,9 +188,15 @@ def drop_dead_ends(sk: Skeleton, drop: list[int], deg: np.ndarray, keep: np.ndar
         removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[junction]])])
         junctions.append(junction)
     deg = sk.degrees()
+    # each branch's ends, kept in step with the merges (one pass, not one per junction)
+    ends = np.array([(b.u, b.v) for b in sk.branches], dtype=np.int64).reshape(-1, 2)
     for j in set(junctions):
-        if deg[j] == 2:
-            merge_through(sk, j, keep)
+        if deg[j] != 2:
+            continue
+        idx = np.flatnonzero((ends == j).any(axis=1)).tolist()
+        if merge_through(sk, j, keep, idx):
+            merged = sk.branches[-1]
+            ends = np.vstack([np.delete(ends, idx, axis=0), [(merged.u, merged.v)]])
     return removed
 
 

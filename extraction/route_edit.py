@@ -13,6 +13,7 @@ straight line, refused unless the lines are free, touch no other route and leave
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -58,8 +59,14 @@ def fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 @dataclass
 class Fit:
     route: np.ndarray  # from the junction outwards
-    line: tuple[np.ndarray, np.ndarray]  # (point, unit direction)
+    points: np.ndarray  # the route's pixels in the window, float (col, row)
     cut: int  # index of the route's first pixel in the fitted window
+
+    @cached_property
+    def line(self) -> tuple[np.ndarray, np.ndarray]:
+        """(point, unit direction) of the line through :attr:`points`, fitted when first
+        asked for (a junction with a branch too short for the window needs none)."""
+        return fit_line(self.points)
 
 
 def fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> Fit | None:
@@ -71,7 +78,7 @@ def fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> Fit 
     window = (s >= near * clear) & (s <= far * clear)
     if window.sum() < 3:
         return None
-    return Fit(route, fit_line(head[window].astype(float)), int(np.argmax(window)))
+    return Fit(route, head[window].astype(float), int(np.argmax(window)))
 
 
 class RouteEditor:
