@@ -48,7 +48,7 @@ def cases() -> list[MapCase]:
     ]
 
 
-def checks(name: str, q: Quality, clearance_m: float) -> list[tuple[str, str, bool]]:
+def checks(name: str, q: Quality) -> list[tuple[str, str, bool]]:
     """(figure, shown value, pass) for one map (the issue's items 1-3)."""
     out = [
         ("isolated vertices", f"{q.isolated}", q.isolated == 0),
@@ -80,8 +80,9 @@ def checks(name: str, q: Quality, clearance_m: float) -> list[tuple[str, str, bo
         ),
         (
             "edge clearance",
-            f"{q.min_clearance_m:.2f} m (>= {clearance_m:.2f} m default)",
-            q.min_clearance_m >= clearance_m - 1e-9 and clearance_m >= MIN_CLEARANCE_M,
+            f"{q.min_clearance_m:.2f} m (>= {q.robot_clearance_m:.2f} m default)",
+            q.min_clearance_m >= q.robot_clearance_m - 1e-9
+            and q.robot_clearance_m >= MIN_CLEARANCE_M,
         ),
         ("vertices off the chosen free space", f"{q.outside_vertices}", q.outside_vertices == 0),
     ]
@@ -118,15 +119,13 @@ def main(argv: list[str] | None = None) -> int:
             ex = extract(case.source, args.config, **case.params)
         raw = load_map(case.source, **case.params).classes
         q = graph_quality(ex, raw)
-        res = ex.graph.map.resolution
-        clearance_m = ex.params.region.clearance_px(res) * res
         print(
             f"{case.name}: {q.vertices} vertices, {q.edges} edges, "
             f"{ex.timings['total'] * 1000:.0f} ms"
         )
         for w in caught:
             print(f"  warning: {w.message}")
-        for figure, shown, ok in checks(case.name, q, clearance_m):
+        for figure, shown, ok in checks(case.name, q):
             failed += not ok
             print(f"  {'PASS' if ok else 'FAIL'}  {figure}: {shown}")
         if args.png_dir:

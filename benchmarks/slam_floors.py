@@ -51,22 +51,19 @@ def floor_cases(n: int, first_seed: int = 0) -> list[FloorCase]:
     return out
 
 
-def floor_quality(case: FloorCase, config=None) -> tuple[Quality, float]:
-    """The figures of one generated map and the clearance (m) the extraction used."""
+def floor_quality(case: FloorCase, config=None) -> Quality:
+    """The figures of one generated map."""
     image = slam_floor(case.seed, style=case.style, resolution=RESOLUTION, artefacts=case.artefacts)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the crop's region warning is expected
         ex = extract(image, config, resolution=RESOLUTION)
-    clearance_m = ex.params.region.clearance_px(RESOLUTION) * RESOLUTION
-    return graph_quality(ex), clearance_m
+    return graph_quality(ex)
 
 
 def floor_misses(case: FloorCase, config=None) -> list[str]:
     """The figures one case misses, as 'figure: value' lines."""
-    q, clearance_m = floor_quality(case, config)
-    return [
-        f"{figure}: {shown}" for figure, shown, ok in checks(case.name, q, clearance_m) if not ok
-    ]
+    q = floor_quality(case, config)
+    return [f"{figure}: {shown}" for figure, shown, ok in checks(case.name, q) if not ok]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -79,8 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     missed = 0
     for case in floor_cases(args.seeds):
-        q, clearance_m = floor_quality(case, args.config)
-        bad = [(f, s) for f, s, ok in checks(case.name, q, clearance_m) if not ok]
+        q = floor_quality(case, args.config)
+        bad = [(f, s) for f, s, ok in checks(case.name, q) if not ok]
         missed += len(bad)
         print(
             f"{'FAIL' if bad else 'PASS'}  {case.name}: {q.vertices} vertices, "

@@ -34,11 +34,11 @@ def config_chain(config: str | os.PathLike | dict, where: str) -> list[tuple[dic
     return _config_chain(_config_path(config), where)
 
 
-def _config_path(config: str | os.PathLike) -> Path:
+def _config_path(config: str | os.PathLike, folder: Path = Path()) -> Path:
     """A config's file: a preset's, if ``config`` is a preset's bare name (a file of that
-    name is given as ``./plan`` or ``plan.yaml``), else the path as given."""
+    name is given as ``./plan`` or ``plan.yaml``), else the path, relative to ``folder``."""
     text = os.fspath(config)
-    return PRESETS_DIR / f"{text}.yaml" if text in preset_names() else Path(config)
+    return PRESETS_DIR / f"{text}.yaml" if text in preset_names() else folder / config
 
 
 def _config_chain(path: Path, where: str, seen: tuple[Path, ...] = ()) -> list[tuple[dict, str]]:
@@ -57,7 +57,7 @@ def _with_base(
             f"{where}: 'base' must be a preset ({', '.join(preset_names())}) or a config "
             f"file (relative to this one), got {base!r}"
         )
-    path = PRESETS_DIR / f"{base}.yaml" if base in preset_names() else folder / base
+    path = _config_path(base, folder)
     if path.resolve() in seen:
         raise ValueError(f"{where}: 'base: {base}' leads back to a config already read (a cycle)")
     if len(seen) >= MAX_BASE_DEPTH:

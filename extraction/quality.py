@@ -35,6 +35,7 @@ class Quality:
     direction_worst_deg: float  # largest direction error over all neighbour slots
     direction_good_share: float  # slots whose error is within 22.5 degrees
     min_clearance_m: float  # least distance of an edge pixel to an obstacle
+    robot_clearance_m: float  # the clearance the extraction kept (its robot's)
     border_vertices: int  # vertices on the image's outermost row or column
     outside_vertices: int  # vertices on no free cell of the chosen free space
 
@@ -126,7 +127,8 @@ def graph_quality(
     if raw_classes is not None:
         blocked = blocked | (raw_classes == OCCUPIED)
     on = graph_pixels(graph, classes.shape)
-    reach = extraction.params.region.clearance_px(res) + 1.0
+    robot_px = extraction.params.region.clearance_px(res)
+    reach = robot_px + 1.0
     region = chosen_free_space(free, on, extraction.stages.get("region"), reach)
 
     deg = graph.degrees()
@@ -167,6 +169,7 @@ def graph_quality(
         direction_worst_deg=float(errors.max()) if len(errors) else 0.0,
         direction_good_share=float(np.mean(errors <= 22.5)) if len(errors) else 1.0,
         min_clearance_m=float(min(route_clearance)) * res if route_clearance else math.inf,
+        robot_clearance_m=robot_px * res,
         border_vertices=int(np.sum(border)),
         outside_vertices=outside,
     )

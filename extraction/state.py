@@ -80,6 +80,10 @@ class State:
         (and 1 px) from every non-free cell (every free cell without a clearance)."""
         return self.dist >= max(self.clearance_px, 1.0)
 
+    def area_px(self, square_metres: float) -> float:
+        """Square metres to a pixel count at the map's resolution (capped as :meth:`px`)."""
+        return self.px(square_metres / self.grid.info.resolution)
+
     def px(self, metres: float) -> float:
         """Metres to pixels at the map's resolution, at most the map's pixel count (a tiny
         resolution cannot overflow)."""

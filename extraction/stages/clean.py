@@ -14,13 +14,12 @@ def run(state: State) -> None:
     """Sets ``classes`` (cleaned), ``free`` and the image ``cleaned``; ExtractionError if
     no free cell is left."""
     p = state.params.clean
-    res = state.grid.info.resolution
-    hole_px = int(round(state.px(p.hole_area_m2 / res)))
+    hole_px = int(round(state.area_px(p.hole_area_m2)))
     if p.speck_area_m2 is None:
         unknown_px = int(round(np.pi * (2.0 * state.clearance_px) ** 2))
         classes = clean_specks(state.grid.classes, 0, hole_px, unknown_speck_px=unknown_px)
     else:
-        speck_px = int(round(state.px(p.speck_area_m2 / res)))
+        speck_px = int(round(state.area_px(p.speck_area_m2)))
         classes = clean_specks(state.grid.classes, speck_px, hole_px)
     if p.plug_diagonal_gaps:
         classes = plug_diagonal_gaps(classes)

@@ -4,10 +4,10 @@ leave it along their own corridors.
 A crossing of two corridors thins into two 3-way junctions a few pixels apart,
 and a cluttered room into junctions closer than a robot can tell apart. The pair
 becomes one vertex at the middle of the short edge (else where the branches'
-centre lines meet, else at one of the two); the short edge goes, and each branch is rejoined to the new vertex
-by a straight pixel line to where its own corridor begins (a clearance or so out):
-each neighbour's direction is then where its route leaves the vertex, and no two
-routes share pixels.
+centre lines meet, else at one of the two); the short edge goes, and each branch
+is rejoined to the new vertex by a straight pixel line to where its own corridor
+begins (a clearance or so out): each neighbour's direction is then where its route
+leaves the vertex, and no two routes share pixels.
 """
 
 from __future__ import annotations
@@ -115,6 +115,7 @@ def _merge(
     clear = max(ed.clearance(u), ed.clearance(v))
     path = ed.branches[link].path
     mid = path[len(path) // 2].astype(float)
+    ends_at = [np.asarray(ed.positions[u], float), np.asarray(ed.positions[v], float)]
     for lo, hi in ((near, far), *([fallback] if fallback else [])):
         fits: list[Fit | None] = [
             fit_branch(ed.route_from(i, at), clear, lo, hi) for i, at in others
@@ -124,7 +125,6 @@ def _merge(
         met = meeting_point([f.line for f in fits], tolerance)
         moved = [(i, f, e) for (i, _), f, e in zip(others, fits, ends, strict=True)]
         candidates = [met[0]] if met is not None else []
-        ends_at = [np.asarray(ed.positions[u], float), np.asarray(ed.positions[v], float)]
         for q in [mid, *candidates, *ends_at]:
             qc, qr = int(np.rint(q[0])), int(np.rint(q[1]))
             if np.hypot(qc - mid[0], qr - mid[1]) > max_shift * clear:

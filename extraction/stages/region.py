@@ -46,7 +46,7 @@ def run(state: State) -> None:
         raise ExtractionError(f"{state.name}: {exc}") from None
     loop_m2 = 0.75 * (bleed * state.grid.info.resolution) ** 2
     loop_m2 = loop_m2 if p.speck_loop_m2 is None else p.speck_loop_m2
-    loop_px = state.px(loop_m2 / state.grid.info.resolution)
+    loop_px = state.area_px(loop_m2)
     if loop_px > 0:
         blocked = region.crop((~state.free).astype(np.float32)) > 0
         region = Region(cut_speck_loops(region.mask, blocked, loop_px), region.top, region.left)

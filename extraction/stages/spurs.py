@@ -33,7 +33,7 @@ def run(state: State) -> None:
     guard = coverage_guard(
         state.free,
         state.px(p.frontier_cover_m),
-        state.px(p.frontier_area_m2 / state.grid.info.resolution),
+        state.area_px(p.frontier_area_m2),
     )
     # cutting a frontier back can leave a short spur, pruning one a new frontier
     for _ in range(2 if frontier is not None else 1):
@@ -54,7 +54,7 @@ def run(state: State) -> None:
             state.branches,
             state.free,
             state.px(p.frontier_cover_m),
-            state.px(p.serve_m2 / state.grid.info.resolution),
+            state.area_px(p.serve_m2),
         )
         state.skeleton = erase(state.skeleton, removed)
 
@@ -67,18 +67,13 @@ def drop_unserving_dead_ends(
     each judged again against the routes left by the drops before it. A junction keeps
     two branches. Returns the skeleton and the pixels removed."""
     sk = sk.copy()
-    h, w = free.shape
     reach = int(np.ceil(cover_px)) + 1
     count = np.zeros(free.shape, dtype=np.int32)  # routes within cover_px of each cell
 
     def near(route: np.ndarray) -> tuple[tuple[slice, slice], np.ndarray]:
         """The window round ``route`` and, in it, its cells within cover_px of it."""
-        lo = np.maximum(route.min(axis=0) - reach, 0)
-        hi = np.minimum(route.max(axis=0) + reach + 1, (w, h))
-        box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-        away = np.ones((hi[1] - lo[1], hi[0] - lo[0]), np.uint8)
-        away[route[:, 1] - lo[1], route[:, 0] - lo[0]] = 0
-        return box, cv2.distanceTransform(away, cv2.DIST_L2, 3) <= cover_px
+        lo, hi, box = _window(route, reach, free.shape)
+        return box, _within(route, lo, hi, cover_px)
 
     def add(branches, sign: int) -> None:
         for b in branches:
@@ -144,34 +139,32 @@ def frontier_test(classes: np.ndarray, dist: np.ndarray):
     return is_frontier
 
 
-def served_alone(
-    free: np.ndarray,
-    cover_px: float,
-    mine: np.ndarray,
-    others: np.ndarray | None = None,
-    others_image: np.ndarray | None = None,
-) -> int:
+def _window(pixels: np.ndarray, pad: int, shape: tuple[int, int]):
+    """(lo, hi, box): the (col, row) corners and the slices of the bounding box of the
+    (k, 2) ``pixels`` grown by ``pad``, clipped to an image of ``shape``."""
+    lo = np.maximum(pixels.min(axis=0) - pad, 0)
+    hi = np.minimum(pixels.max(axis=0) + pad + 1, (shape[1], shape[0]))
+    return lo, hi, (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+
+
+def _within(pixels: np.ndarray, lo: np.ndarray, hi: np.ndarray, cover_px: float) -> np.ndarray:
+    """The bool window ``lo``..``hi``: its cells within ``cover_px`` of the (k, 2) (col,
+    row) ``pixels`` that lie in it (none: all False)."""
+    away = np.ones((hi[1] - lo[1], hi[0] - lo[0]), np.uint8)
+    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
+    away[pixels[inside, 1] - lo[1], pixels[inside, 0] - lo[0]] = 0
+    if away.all():
+        return np.zeros(away.shape, dtype=bool)
+    return cv2.distanceTransform(away, cv2.DIST_L2, 3) <= cover_px
+
+
+def served_alone(free: np.ndarray, cover_px: float, mine: np.ndarray, others: np.ndarray) -> int:
     """The free cells within ``cover_px`` of the (k, 2) (col, row) pixels ``mine`` and
-    farther than that from every pixel of the others: ``others`` as (k, 2) pixels, or
-    ``others_image``, a full-map count image (> 0 where a route passes)."""
-    h, w = free.shape
-    reach = int(np.ceil(cover_px)) + 1
+    farther than that from every one of the (k, 2) pixels ``others``."""
     # the cells mine may serve lie within reach of it; the others that may serve them
     # too, within twice that
-    lo = np.maximum(mine.min(axis=0) - 2 * reach, 0)
-    hi = np.minimum(mine.max(axis=0) + 2 * reach + 1, (w, h))
-    box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-    if others_image is not None:
-        taken = others_image[box] > 0
-    else:
-        taken = np.zeros((hi[1] - lo[1], hi[0] - lo[0]), dtype=bool)
-        inside = np.all((others >= lo) & (others < hi), axis=1)
-        taken[others[inside, 1] - lo[1], others[inside, 0] - lo[0]] = True
-    away = np.ones(taken.shape, np.uint8)
-    away[mine[:, 1] - lo[1], mine[:, 0] - lo[0]] = 0
-    alone = cv2.distanceTransform(away, cv2.DIST_L2, 3) <= cover_px
-    if taken.any():
-        alone &= cv2.distanceTransform((~taken).astype(np.uint8), cv2.DIST_L2, 3) > cover_px
+    lo, hi, box = _window(mine, 2 * (int(np.ceil(cover_px)) + 1), free.shape)
+    alone = _within(mine, lo, hi, cover_px) & ~_within(others, lo, hi, cover_px)
     return int(np.sum(alone & free[box]))
 
 
