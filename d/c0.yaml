@@ -1,1 +1,0 @@
-base: c1.yaml

@@ -1,1 +1,0 @@
-base: c2.yaml

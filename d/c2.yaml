@@ -1,1 +1,0 @@
-base: c3.yaml

@@ -1,1 +1,0 @@
-base: c4.yaml

@@ -1,1 +1,0 @@
-base: c5.yaml

@@ -1,1 +1,0 @@
-base: c6.yaml

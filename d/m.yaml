@@ -1,1 +1,0 @@
-base: missing.yaml
