@@ -18,7 +18,7 @@ $(VENV)/.core: pyproject.toml | $(BIN)/python
 
 $(VENV)/.dev: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q "$(TORCH_SPEC)"
-	$(BIN)/pip install -q -e ".[dev,train,plots]"
+	$(BIN)/pip install -q -e ".[dev,train,plots,ray]"
 	touch $(VENV)/.core $@
 
 demo: $(VENV)/.core
