@@ -9,32 +9,9 @@ import sys
 import warnings
 from pathlib import Path
 
-import yaml
-
 from topo_base.atomic import check_target
-from topo_base.cli import Parser
-
-
-def _parse_set(items: list[str]) -> dict:
-    out: dict = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--set {item[:60]!r}: expected key=value")
-        shown = item if len(item) <= 60 else item[:57] + "..."
-        try:
-            parsed = yaml.safe_load(value)
-        except (yaml.YAMLError, ValueError, RecursionError):  # ValueError: 4300+ digits
-            raise ValueError(
-                f"--set {shown!r}: value is not a number, list, bool or string"
-            ) from None
-        if isinstance(parsed, str):
-            try:  # YAML 1.1 reads "1e1" as a string; a number is meant
-                parsed = float(parsed)
-            except ValueError:
-                pass
-        out[key.strip()] = parsed
-    return out
+from topo_base.cli import Parser, parse_set
+from topo_base.config import did_you_mean
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -74,6 +51,7 @@ def run(argv: list[str] | None = None) -> str:
     from .bundled import CONFIG as BUNDLED_CONFIG
     from .bundled import is_bundled_name, resolve_map
     from .graph import SUPPORTED_SUFFIXES, graph_text
+    from .kernels.warm import compiled_kernels
     from .params import make_params
     from .pipeline import extract
     from .render import overlay, png_bytes
@@ -85,12 +63,13 @@ def run(argv: list[str] | None = None) -> str:
         raise ValueError(f"{args.json}: --json output must end in .json")
     if args.png is not None and args.png.suffix.lower() != ".png":
         raise ValueError(f"{args.png}: --png output must end in .png")
-    overrides = _parse_set(args.set)
+    overrides = parse_set(args.set)
     if args.resolution is not None:
         if not (math.isfinite(args.resolution) and args.resolution > 0):
             raise ValueError(f"--resolution must be a number > 0 (m/px), got {args.resolution}")
         overrides["resolution"] = args.resolution
     source = resolve_map(args.map)
+    _check_map_name(args.map, source)
     # a bundled map (given by name) is a clean plan: its own preset unless --config
     bundled = is_bundled_name(args.map)
     config = BUNDLED_CONFIG if args.config is None and bundled else args.config
@@ -109,9 +88,35 @@ def run(argv: list[str] | None = None) -> str:
     atomic_write_many(files)
     g = ex.graph
     stages = " ".join(f"{k}={v * 1000:.0f}ms" for k, v in ex.timings.items())
+    compiled = compiled_kernels()
+    note = (
+        f" (includes compiling the numba kernels {', '.join(compiled)}: first run only, "
+        f"later runs load them from the cache)"
+        if compiled
+        else ""
+    )
     return (
         f"{args.map}: {g.n_vertices} vertices, {g.n_edges} edges, "
-        f"{g.total_length_m():.1f} m of edges; {stages}"
+        f"{g.total_length_m():.1f} m of edges; {stages}{note}"
+    )
+
+
+def _check_map_name(given: str, source: Path) -> None:
+    """A ValueError with a did-you-mean for a missing map given as a bare name (no
+    folder, no file suffix): it was meant as a bundled map, as the env reads names."""
+    from .bundled import bundled_names
+    from .load import IMAGE_SUFFIXES
+
+    if (
+        source.exists()
+        or os.sep in given
+        or source.suffix.lower() in (".yaml", ".yml", *IMAGE_SUFFIXES)
+    ):
+        return
+    names = bundled_names()
+    raise ValueError(
+        f"unknown map '{given}'{did_you_mean(given, names)} (a map file, or a bundled map: "
+        f"{', '.join(names)})"
     )
 
 
@@ -162,6 +167,10 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("always", UserWarning)  # the map's problems, once each run
         try:
             summary = run(argv)
+        except SystemExit as exc:  # --help, --version
+            if exc.code not in (0, None):
+                raise
+            return 0
         except (ValueError, OSError) as exc:
             summary, error = None, str(exc)
         except MemoryError:

@@ -1,0 +1,61 @@
+"""Compile (or load from numba's on-disk cache) every extraction kernel up front.
+
+numba compiles a kernel the first time it is called and caches the machine code in
+``__pycache__`` beside the source (``cache=True``), so only a fresh checkout's first
+extraction pays for compilation (seconds, against a fraction of a second later).
+:func:`warm` runs the whole pipeline on a tiny drawn map so that the cost is paid at
+set-up (``make`` runs ``python -m extraction.kernels.warm``) and not inside a timed
+extraction; :func:`compiled_kernels` says which kernels this process compiled.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from .chains import _walk_chains
+from .clusters import _remove_clusters
+from .thinning import _thin
+
+#: the numba entry points of the extraction (their callees compile with them)
+KERNELS = (_thin, _remove_clusters, _walk_chains)
+
+
+def compiled_kernels() -> list[str]:
+    """Names of the kernels this process compiled rather than loaded from the cache."""
+    return [k.py_func.__name__ for k in KERNELS if sum(k.stats.cache_misses.values())]
+
+
+def _tiny_map() -> np.ndarray:
+    """A free cross in a walled square: every stage and kernel has work on it."""
+    free = np.zeros((48, 48), bool)
+    free[6:42, 20:28] = True
+    free[20:28, 6:42] = True
+    free[10:16, 8:16] = True  # a room: a loop and a dead end
+    free[12:14, 16:20] = True
+    return free
+
+
+def warm() -> tuple[float, list[str]]:
+    """Run every kernel once; returns (seconds taken, kernels that had to be compiled)."""
+    from extraction.pipeline import extract  # the pipeline imports this package
+
+    start = time.perf_counter()
+    extract(_tiny_map(), "plan", resolution=0.05)
+    extract(_tiny_map(), resolution=0.05)
+    return time.perf_counter() - start, compiled_kernels()
+
+
+def main() -> int:
+    seconds, compiled = warm()
+    if compiled:
+        print(f"compiled the extraction kernels in {seconds:.1f} s (cached for later runs)")
+    else:
+        print(f"extraction kernels loaded from numba's cache ({seconds:.2f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
