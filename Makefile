@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test lint format figures gallery bench maps graphs baselines clean
+.PHONY: demo test lint format figures gallery bench maps graphs baselines clean need-data
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -42,16 +42,21 @@ format: $(VENV)/.dev
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
+# Targets that read the data root (patrolling_sim's maps and the dev robot maps, not ours to
+# ship; docs/data.md says what they are and where they come from) check it first.
+need-data:
+	@test -d "$(ANCHORS)/maps" -a -d "$(DATA)/maps" || { echo "make: this target needs the data root $(DATA) (patrolling_sim's maps in anchors/patrolling_sim, the dev robot maps in maps/): set TOPOPATROL_DATA; docs/data.md says where they come from" >&2; exit 2; }
+
 # Overlays of the patrolling_sim anchor maps (not ours to commit): out/figures/
-figures: $(VENV)/.dev
+figures: $(VENV)/.dev need-data
 	$(BIN)/python benchmarks/figures.py --anchors $(ANCHORS) -o out/figures
 
 # The five dev robot maps at the defaults, with their quality figures: out/gallery/
-gallery: $(VENV)/.dev
+gallery: $(VENV)/.dev need-data
 	TOPOPATROL_DATA=$(DATA) $(BIN)/python benchmarks/real_maps.py --png-dir out/gallery
 
 # every benchmark runs; the target fails at the end if one missed its target
-bench: $(VENV)/.dev
+bench: $(VENV)/.dev need-data
 	@fail=0; \
 	$(BIN)/python benchmarks/extraction_speed.py || fail=1; \
 	$(BIN)/python benchmarks/env.py || fail=1; \
@@ -65,12 +70,12 @@ ANCHORS ?= $(DATA)/anchors/patrolling_sim
 SUITE_MAPS := grid example cumberland 1r5 broughton DIAG_labs DIAG_floor1
 
 # Our own graphs of patrolling_sim's maps (for configs/eval/extracted.yaml)
-graphs: $(VENV)/.core
+graphs: $(VENV)/.core need-data
 	mkdir -p out/graphs
 	for m in $(SUITE_MAPS); do $(BIN)/topo-extract $(ANCHORS)/maps/$$m/$$m.yaml --config configs/maps/$$m.yaml -o out/graphs/$$m.graph || exit 1; done
 
 # The baseline tables (docs/baselines.md is written from out/eval/patrolling_sim)
-baselines: $(VENV)/.dev graphs
+baselines: $(VENV)/.dev need-data graphs
 	$(BIN)/topo-eval --config configs/eval/patrolling_sim.yaml -o out/eval/patrolling_sim --resume
 	$(BIN)/topo-eval --config configs/eval/extracted.yaml -o out/eval/extracted --resume
 	$(BIN)/python -m agents.evaluation.publish out/eval/patrolling_sim --compare out/eval/extracted -o docs/baselines.md

@@ -5,7 +5,7 @@ Public functions
 ``read_graph_file(path)`` / ``write_graph_file(graph, path)``
     patrolling_sim's ``.graph`` format.
 ``read_json(path)`` / ``write_json(graph, path)``
-    TopoPatrol's JSON format (schema below).
+    TopoPatrol's JSON format (schema in ``docs/graph-files.md``).
 ``load_graph(path)`` / ``save_graph(graph, path)``
     Either of the two, chosen by the suffix ``.graph`` or ``.json``.
 ``TopoGraph.to_networkx()``
@@ -16,71 +16,10 @@ starts with the file name and names the vertex and the field at fault. Every
 writer is atomic (see :mod:`topo_base.atomic`): on failure no half-written file
 is left and an existing file is untouched.
 
-patrolling_sim ``.graph``
--------------------------
-Whitespace separated tokens. Header ``N WIDTH_PX HEIGHT_PX RESOLUTION OFFSET_X
-OFFSET_Y``; then, for each vertex in id order ``0..N-1``, ``id x y degree``
-followed by ``degree`` triples ``neighbour_id direction cost``. ``direction`` is
-one of ``N NE E SE S SW W NW``; ``cost`` is an integer from 1 to 2**31 - 1 (pixel
-steps). A vertex listing itself (a self-loop) is refused.
-In the file ``x = col`` and ``y = HEIGHT_PX - 1 - row`` (y grows upwards), so
-``Vertex.col = x`` and ``Vertex.row = HEIGHT_PX - 1 - y``; metres are
-``px * RESOLUTION + OFFSET``. The reader keeps the file exactly as written: the
-order of the neighbour tables, repeated directions, costs that differ on the
-two sides of an edge and negative coordinates (all found in move_base_arena);
-uneven costs get a ``UserWarning`` (the env travels each way at its own cost,
-``Edge.weight_px`` is the first end's).
-Tokens that are integers are read as ``int``, the others as ``float``, and the
-writer prints ``int`` as an integer and ``float`` with ``repr``, so reading and
-writing back gives the same numbers. Edges are rebuilt with
-:func:`extraction.graph.pair_slots` (no pixel paths). The writer uses
-patrolling_sim's layout: one token per line, a blank line after the header and
-after every vertex. Float rows are converted to ``y`` with the shortest decimal
-that converts back to the same row, so ``write -> read`` keeps the graph's
-numbers whenever ``HEIGHT_PX - 1 - y`` is representable (always for integers).
-
-JSON schema (``format`` ``"topopatrol-graph"``, ``version`` 1)
-------------------------------------------------------------
-::
-
-    {
-      "format": "topopatrol-graph",
-      "version": 1,
-      "map": {
-        "width": int,              # px
-        "height": int,             # px
-        "resolution": number,      # metres per px, > 0
-        "origin": [number, number],  # metres, map frame, of the bottom-left pixel
-        "image": str | null        # the map image, as given in the ROS YAML
-      },
-      "vertices": [                # vertex i at index i, "id" == i
-        {
-          "id": int,
-          "col": number, "row": number,  # pixel, top-left origin, row grows down
-          "x": number, "y": number,      # metres, map frame (MapInfo.to_metres);
-                                         # informative, ignored when reading
-          "degree": int,                 # == len(neighbors) (optional when reading)
-          "neighbors": [                 # the ordered neighbour table
-            {"id": int, "direction": "N"|"NE"|...|"NW", "weight_px": 1..2**31-1}
-          ]
-        }
-      ],
-      "edges": [                   # each neighbour slot belongs to exactly one edge
-        {
-          "u": int, "v": int,
-          "slot_u": int,           # index in vertices[u].neighbors (its id is v)
-          "slot_v": int,           # index in vertices[v].neighbors (its id is u)
-          "weight_px": int,        # pixel steps: vertices[u].neighbors[slot_u]'s
-          "length_px": number,     # 1 per straight step, sqrt 2 per diagonal one
-          "path": [[col, row], ...] | null   # integer pixels from u to v
-        }
-      ]
-    }
-
-Integers stay integers and floats are written with ``repr``, so everything
-round-trips exactly; paths come back as ``(k, 2)`` ``int64`` arrays. A file
-without ``"edges"`` (or with ``"edges": null``) gets its edges from
-``pair_slots``, as a ``.graph`` file does.
+File formats
+------------
+patrolling_sim's ``.graph`` and TopoPatrol's JSON (its schema, version 1) are
+described in ``docs/graph-files.md``, with what ``to_networkx()`` carries.
 """
 
 from __future__ import annotations

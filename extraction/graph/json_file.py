@@ -1,4 +1,4 @@
-"""TopoPatrol's JSON graph format: reader and writer (schema in :mod:`extraction.graph.io`)."""
+"""TopoPatrol's JSON graph format: reader and writer (schema in ``docs/graph-files.md``)."""
 
 from __future__ import annotations
 
