@@ -15,13 +15,13 @@ $(BIN)/python:
 # numba compiles the extraction kernels once into __pycache__: at set-up, not in a timed run
 $(VENV)/.core: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e .
-	$(BIN)/python -m extraction.kernels.warm
+	$(BIN)/python -m extraction.warm
 	touch $@
 
 $(VENV)/.dev: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q "$(TORCH_SPEC)"
 	$(BIN)/pip install -q -e ".[dev,train,plots,ray]"
-	$(BIN)/python -m extraction.kernels.warm
+	$(BIN)/python -m extraction.warm
 	touch $(VENV)/.core $@
 
 demo: $(VENV)/.core

@@ -2,7 +2,7 @@
 
 from extraction import extract
 from extraction.bundled import bundled_map
-from extraction.kernels.warm import KERNELS, compiled_kernels, warm
+from extraction.warm import KERNELS, compiled_kernels, warm
 
 
 def test_warm_covers_the_signatures_of_a_real_extraction():

@@ -4,7 +4,7 @@ numba compiles a kernel the first time it is called and caches the machine code 
 ``__pycache__`` beside the source (``cache=True``), so only a fresh checkout's first
 extraction pays for compilation (seconds, against a fraction of a second later).
 :func:`warm` runs the whole pipeline on a tiny drawn map so that the cost is paid at
-set-up (``make`` runs ``python -m extraction.kernels.warm``) and not inside a timed
+set-up (``make`` runs ``python -m extraction.warm``) and not inside a timed
 extraction; :func:`compiled_kernels` says which kernels this process compiled.
 """
 
@@ -15,9 +15,10 @@ import time
 
 import numpy as np
 
-from .chains import _walk_chains
-from .clusters import _remove_clusters
-from .thinning import _thin
+from .kernels.chains import _walk_chains
+from .kernels.clusters import _remove_clusters
+from .kernels.thinning import _thin
+from .pipeline import extract
 
 #: the numba entry points of the extraction (their callees compile with them)
 KERNELS = (_thin, _remove_clusters, _walk_chains)
@@ -40,8 +41,6 @@ def _tiny_map() -> np.ndarray:
 
 def warm() -> tuple[float, list[str]]:
     """Run every kernel once; returns (seconds taken, kernels that had to be compiled)."""
-    from extraction.pipeline import extract  # the pipeline imports this package
-
     start = time.perf_counter()
     extract(_tiny_map(), "plan", resolution=0.05)
     extract(_tiny_map(), resolution=0.05)
