@@ -12,16 +12,16 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 
-# numba compiles the extraction kernels once into __pycache__: at set-up, not in a timed run
+# numba compiles the kernels once into __pycache__: at set-up, not in a timed run
 $(VENV)/.core: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q -e .
-	$(BIN)/python -m extraction.warm
+	$(BIN)/python -m topo_gym.warm
 	touch $@
 
 $(VENV)/.dev: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q "$(TORCH_SPEC)"
 	$(BIN)/pip install -q -e ".[dev,train,plots,ray]"
-	$(BIN)/python -m extraction.warm
+	$(BIN)/python -m topo_gym.warm
 	touch $(VENV)/.core $@
 
 demo: $(VENV)/.core

@@ -51,10 +51,10 @@ def run(argv: list[str] | None = None) -> str:
     from .bundled import CONFIG as BUNDLED_CONFIG
     from .bundled import is_bundled_name, resolve_map
     from .graph import SUPPORTED_SUFFIXES, graph_text
-    from .warm import compiled_kernels
     from .params import make_params
     from .pipeline import extract
     from .render import overlay, png_bytes
+    from .warm import compiled_kernels
 
     args = build_parser().parse_args(argv)
     if args.output.suffix.lower() not in SUPPORTED_SUFFIXES:

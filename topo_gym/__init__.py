@@ -4,12 +4,20 @@
 n_agents=...)`` builds it (see :class:`topo_gym.env.TopoPatrolEnv`).
 """
 
-from gymnasium.envs.registration import register, registry
+from gymnasium.envs.registration import WrapperSpec, register, registry
 
+from . import patrol_v0  # PettingZoo's AEC and Parallel APIs: patrol_v0.env(), .parallel_env()
 from .env import TopoPatrolEnv
 from .metrics import METRIC_NAMES, compute_metrics
 
 if "TopoPatrol-v0" not in registry:
-    register(id="TopoPatrol-v0", entry_point="topo_gym.env:TopoPatrolEnv")
+    # info["metrics"] on gym.make's TimeLimit cuts too: applied outside the TimeLimit
+    register(
+        id="TopoPatrol-v0",
+        entry_point="topo_gym.env:TopoPatrolEnv",
+        additional_wrappers=(
+            WrapperSpec("TruncationMetrics", "topo_gym.wrappers:TruncationMetrics", {}),
+        ),
+    )
 
-__all__ = ["METRIC_NAMES", "TopoPatrolEnv", "compute_metrics"]
+__all__ = ["METRIC_NAMES", "TopoPatrolEnv", "compute_metrics", "patrol_v0"]

@@ -9,7 +9,11 @@ departing side) and one tie rule per algorithm, stated in its docstring:
 - :func:`shortest_path_tree`, :func:`dijkstra`, :func:`all_pairs` (cached),
   :func:`tree_path`, :func:`path_between`: Dijkstra; ties keep the first path found
   (heap order (cost, vertex id));
-- :func:`farthest_points`: farthest-point placement by path cost (ties: lowest id);
+- :func:`compressed_rows`, :func:`distances_from`: the out-edges in flat (CSR) arrays,
+  cached per layout, and the path costs from one vertex by a compiled Dijkstra;
+- :func:`farthest_points`: farthest-point placement by path cost (ties: lowest id),
+  compiled: each new point's search stops where it no longer comes nearer, so that a
+  ``start="spread"`` reset is no O(V) Python work (benchmarks/env.py times it);
 - :func:`is_connected`, :func:`check_closed_walk`, :func:`walk_length`.
 
 :func:`layout_cache` holds the results of the expensive ones per layout object
@@ -23,8 +27,10 @@ import heapq
 import weakref
 from collections import deque
 from collections.abc import Iterable, Sequence
+from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from .layout import Layout
 
@@ -119,7 +125,7 @@ def shortest_path_tree(
 
 def dijkstra(layout: Layout, source: int) -> list[float]:
     """Cost (pixel steps, as listed on the departing side) from ``source`` to every vertex."""
-    return shortest_path_tree(layout, source)[0].tolist()
+    return distances_from(layout, source).tolist()
 
 
 def all_pairs(
@@ -147,6 +153,203 @@ def all_pairs(
     return D, P
 
 
+class CompressedRows(NamedTuple):
+    """A layout's out-edges in flat arrays (CSR): vertex v's are ``indices[indptr[v]:
+    indptr[v + 1]]`` at costs ``weights[...]`` (float64 pixel steps as listed on v's side),
+    in slot order, parallel edges kept. ``buckets``: the bucket count of the bucket-queue
+    Dijkstra (the largest cost + 1) when that queue suits the graph, else 0 (binary heap)."""
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    weights: np.ndarray
+    buckets: int
+
+
+#: the bucket queue is used when its worst-case scan (V x buckets, one bucket width per
+#: vertex settled) is at most this many times the edges and vertices a search relaxes
+BUCKET_SCAN_FACTOR = 4
+
+
+def compressed_rows(layout: Layout) -> CompressedRows:
+    """The layout's :class:`CompressedRows`, built once (vectorised) and cached; read-only."""
+    cache = layout_cache(layout)
+    if "csr" not in cache:
+        mask = layout.mask
+        indptr = np.zeros(layout.n_vertices + 1, dtype=np.int64)
+        np.cumsum(mask.sum(axis=1), out=indptr[1:])
+        indices = layout.neighbor_array[mask].astype(np.int64)
+        weights = layout.weight_array[mask].astype(np.float64)
+        n = layout.n_vertices
+        # the compiled searches trust these: check once, here
+        bad = np.flatnonzero((indices >= n) | (weights < 0))
+        if bad.size:
+            e = int(bad[0])
+            v = int(np.searchsorted(indptr, e, side="right")) - 1
+            raise ValueError(
+                f"{layout.name}: vertex {v} lists neighbour {int(indices[e])} at cost "
+                f"{weights[e]:g}; neighbours must be vertices 0..{n - 1} at costs >= 0 (fix the "
+                "graph's neighbour tables)"
+            )
+        for a in (indptr, indices, weights):
+            a.flags.writeable = False
+        width = int(weights.max()) + 1 if weights.size else 1
+        fits = n * width <= BUCKET_SCAN_FACTOR * (n + indices.size)
+        cache["csr"] = CompressedRows(indptr, indices, weights, width if fits else 0)
+    return cache["csr"]
+
+
+def distances_from(layout: Layout, source: int, buckets: bool | None = None) -> np.ndarray:
+    """(V,) float64 cost (px) of a shortest path from ``source`` to every vertex (inf if
+    unreachable): the compiled Dijkstra over :func:`compressed_rows`. A fresh array.
+    ``buckets`` forces the bucket queue (True) or the binary heap (False); both give the
+    same costs (exact: sums of integers)."""
+    _check_vertex(layout, source, "source")
+    rows = _with_queue(compressed_rows(layout), buckets)
+    dist = np.full(layout.n_vertices, np.inf)
+    _lower_from(rows.indptr, rows.indices, rows.weights, rows.buckets, int(source), dist)
+    return dist
+
+
+def _with_queue(rows: CompressedRows, buckets: bool | None) -> CompressedRows:
+    if buckets is None:
+        return rows
+    width = int(rows.weights.max()) + 1 if rows.weights.size else 1
+    return rows._replace(buckets=width if buckets else 0)
+
+
+def _check_vertex(layout: Layout, v, name: str) -> None:
+    n = layout.n_vertices
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)) or not 0 <= v < n:
+        raise ValueError(f"{name}: expected a vertex id 0..{n - 1}, got {v!r}")
+
+
+# The compiled searches (numba, cached on disk beside this file). Each lowers ``dist`` in
+# place: it only enters vertices it brings strictly nearer than ``dist`` says, so that
+# afterwards ``dist = min(dist, cost from source)``; with ``dist`` all inf that is the plain
+# search. The pruning is exact when ``dist`` holds path costs from other sources (triangle
+# inequality): a vertex not brought nearer brings none of its successors nearer.
+@njit(cache=True)
+def _lower_from(indptr, indices, weights, buckets, source, dist):  # pragma: no cover
+    """Dijkstra from ``source``: the bucket queue if ``buckets`` else the binary heap."""
+    if not dist[source] > 0.0:
+        return  # already at cost 0 from another source: nothing comes nearer
+    if buckets:
+        _lower_buckets(indptr, indices, weights, buckets, source, dist)
+    else:
+        _lower_heap(indptr, indices, weights, source, dist)
+
+
+@njit(cache=True)
+def _lower_heap(indptr, indices, weights, source, dist):  # pragma: no cover - compiled
+    """Binary heap of (cost, vertex) entries; an entry made stale by a cheaper one is
+    skipped when popped (at most one entry per improvement: edges + 1)."""
+    keys = np.empty(indices.shape[0] + 1, dtype=np.float64)
+    vals = np.empty(indices.shape[0] + 1, dtype=np.int64)
+    dist[source] = 0.0
+    keys[0], vals[0] = 0.0, source
+    size = 1
+    while size > 0:
+        d, v = keys[0], vals[0]
+        size -= 1
+        if size > 0:  # the last entry to the root, sifted down
+            key, val = keys[size], vals[size]
+            i = 0
+            while True:
+                c = 2 * i + 1
+                if c >= size:
+                    break
+                if c + 1 < size and keys[c + 1] < keys[c]:
+                    c += 1
+                if keys[c] >= key:
+                    break
+                keys[i], vals[i] = keys[c], vals[c]
+                i = c
+            keys[i], vals[i] = key, val
+        if d > dist[v]:
+            continue  # stale: v was reached cheaper since
+        for e in range(indptr[v], indptr[v + 1]):
+            u = indices[e]
+            nd = d + weights[e]
+            if nd < dist[u]:
+                dist[u] = nd
+                i = size  # push, sifted up
+                size += 1
+                while i > 0:
+                    p = (i - 1) // 2
+                    if keys[p] <= nd:
+                        break
+                    keys[i], vals[i] = keys[p], vals[p]
+                    i = p
+                keys[i], vals[i] = nd, u
+
+
+@njit(cache=True)
+def _lower_buckets(indptr, indices, weights, buckets, source, dist):  # pragma: no cover
+    """Dial's bucket queue for integer costs below ``buckets``: a circular array of
+    doubly linked lists, bucket ``cost % buckets``; every queued cost lies in [now, now +
+    buckets), so the scan to the next one passes fewer than ``buckets`` empty buckets."""
+    n = dist.shape[0]
+    head = np.full(buckets, -1, dtype=np.int64)
+    nxt = np.empty(n, dtype=np.int64)
+    prv = np.empty(n, dtype=np.int64)
+    queued = np.zeros(n, dtype=np.bool_)
+    dist[source] = 0.0
+    head[0], nxt[source], prv[source], queued[source] = source, -1, -1, True
+    count, now = 1, 0
+    while count > 0:
+        b = now % buckets
+        v = head[b]
+        if v < 0:
+            now += 1
+            continue
+        head[b] = nxt[v]  # pop v: it is settled at cost ``now``
+        if nxt[v] >= 0:
+            prv[nxt[v]] = -1
+        queued[v] = False
+        count -= 1
+        d = dist[v]
+        for e in range(indptr[v], indptr[v + 1]):
+            u = indices[e]
+            nd = d + weights[e]
+            if nd < dist[u]:
+                if queued[u]:  # unlink u from its old bucket
+                    p, q = prv[u], nxt[u]
+                    if p >= 0:
+                        nxt[p] = q
+                    else:
+                        head[int(dist[u]) % buckets] = q
+                    if q >= 0:
+                        prv[q] = p
+                else:
+                    queued[u] = True
+                    count += 1
+                dist[u] = nd
+                bu = int(nd) % buckets
+                nxt[u], prv[u] = head[bu], -1
+                if head[bu] >= 0:
+                    prv[head[bu]] = u
+                head[bu] = u
+
+
+@njit(cache=True)
+def _farthest_points(indptr, indices, weights, buckets, first, k):  # pragma: no cover
+    n = indptr.shape[0] - 1
+    nearest = np.full(n, np.inf)
+    taken = np.zeros(n, dtype=np.bool_)
+    chosen = np.empty(k, dtype=np.int64)
+    chosen[0] = first
+    taken[first] = True
+    for i in range(1, k):
+        _lower_from(indptr, indices, weights, buckets, chosen[i - 1], nearest)
+        best, best_v = -1.0, -1
+        for v in range(n):  # the first maximum: ties go to the lowest id
+            if not taken[v] and nearest[v] > best:
+                best, best_v = nearest[v], v
+        chosen[i] = best_v
+        taken[best_v] = True
+    return chosen
+
+
 def tree_path(pred: Sequence[int], source: int, target: int) -> list[int]:
     """Vertices of the path source -> target (both included) in a shortest-path tree."""
     if source == target:
@@ -166,18 +369,20 @@ def path_between(P: np.ndarray, s: int, v: int) -> list[int]:
 
 
 # ---- placement, connectivity, walks --------------------------------------------------------
-def farthest_points(layout: Layout, first: int, k: int) -> list[int]:
+def farthest_points(layout: Layout, first: int, k: int, buckets: bool | None = None) -> list[int]:
     """``k`` vertices far apart: ``first``, then repeatedly the vertex whose path cost to
-    the nearest one chosen is largest (ties: lowest id)."""
-    chosen = [first]
-    nearest = np.asarray(dijkstra(layout, first), dtype=float)
-    while len(chosen) < k:
-        masked = nearest.copy()
-        masked[chosen] = -1.0
-        nxt = int(np.argmax(masked))
-        chosen.append(nxt)
-        nearest = np.minimum(nearest, dijkstra(layout, nxt))
-    return chosen
+    the nearest one chosen is largest (ties: lowest id). Compiled, O(V + E log V), no
+    Python loop over the vertices; ``buckets`` as in :func:`distances_from` (the choice
+    is the same either way). ValueError unless 0 <= first < V and 1 <= k <= V."""
+    n = layout.n_vertices
+    _check_vertex(layout, first, "first")
+    if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)) or not 1 <= k <= n:
+        raise ValueError(f"farthest_points: k must be an integer 1..{n} (the vertices), got {k!r}")
+    rows = _with_queue(compressed_rows(layout), buckets)
+    out = _farthest_points(
+        rows.indptr, rows.indices, rows.weights, rows.buckets, int(first), int(k)
+    )
+    return out.tolist()
 
 
 def is_connected(adj: Sequence[Sequence[int]], members: set[int]) -> bool:

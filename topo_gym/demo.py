@@ -2,7 +2,9 @@
 
 Two agents follow a simple greedy rule (go to the neighbour with the highest
 shared idleness, ties to the lowest direction index) for a few simulated
-minutes; the run is recorded as an animated GIF and its metrics as JSON.
+minutes; the run is recorded as an animated GIF and its metrics as JSON. The
+GIF's frames are evenly spaced in simulated time (``horizon / frames`` apart),
+agents in transit drawn along their edges' routes.
 
     python -m topo_gym.demo --map office --agents 2 --horizon 300 -o out/demo
 """
@@ -20,6 +22,8 @@ import numpy as np
 
 import topo_gym  # noqa: F401  (registers the env)
 from topo_base.atomic import atomic_write_bytes, atomic_write_text
+from topo_base.config import is_integer
+from topo_gym.render import frame_palette
 
 
 def greedy_action(obs: dict, mask: np.ndarray) -> int:
@@ -28,26 +32,46 @@ def greedy_action(obs: dict, mask: np.ndarray) -> int:
     return int(np.argmax(idle))
 
 
+def record(env: gym.Env, seed: int, frames: int) -> tuple[list[np.ndarray], dict]:
+    """Run the greedy policy for one episode; (``frames`` pictures at ticks
+    ``k * horizon / frames``, the last step's metrics).
+
+    A step runs the clock from one decision to the next arrival, and nothing but the
+    agents' progress and the idleness changes in between: from the state before the step
+    (origins, last visits) and after it (destinations, departure and arrival ticks) every
+    frame inside the step is drawn exactly.
+    """
+    u = env.unwrapped
+    sim = u.sim
+    obs, info = env.reset(seed=seed)
+    renderer = u.rendering.renderer()
+    times = np.arange(frames) * (u.horizon_ticks / frames)
+    pictures: list[np.ndarray] = []
+    truncated = False
+    while not truncated:
+        origin, last_visit = list(sim.position), np.asarray(sim.last_visit)
+        obs, _, _, truncated, info = env.step(greedy_action(obs, info["action_mask"]))
+        while len(pictures) < frames and times[len(pictures)] < sim.tick:
+            t = float(times[len(pictures)])
+            pictures.append(
+                renderer.draw(t, last_visit, origin, sim.destination, sim.departed, sim.arrival)
+            )
+    return pictures, {k: float(v) for k, v in info["metrics"].items()}
+
+
 def run(map_name: str, agents: int, horizon: float, seed: int, frames: int, out: Path) -> dict:
+    if not (is_integer(frames) and frames >= 1):
+        raise ValueError(f"--frames must be an integer >= 1, got {frames!r}")
     env = gym.make(
         "TopoPatrol-v0", map=map_name, n_agents=agents, horizon=horizon, render_mode="rgb_array"
     )
-    obs, info = env.reset(seed=seed)
-    pictures = []
-    every = max(1, int(horizon / frames))  # one frame per `every` simulated seconds
-    next_frame = 0.0
-    truncated = False
-    while not truncated:
-        if info["time"] >= next_frame and len(pictures) < frames:
-            pictures.append(env.render())
-            next_frame += every
-        obs, _, _, truncated, info = env.step(greedy_action(obs, info["action_mask"]))
-    metrics = {k: float(v) for k, v in info["metrics"].items()}
+    pictures, metrics = record(env, seed, frames)
     env.close()
     out.mkdir(parents=True, exist_ok=True)
-    gif = out / f"{map_name}-patrol.gif"
-    write_gif(gif, pictures, fps=8)
-    record = {
+    name = Path(map_name).stem
+    gif = out / f"{name}-patrol.gif"
+    write_gif(gif, pictures, fps=env.metadata["render_fps"])
+    result = {
         "map": map_name,
         "n_agents": agents,
         "horizon": horizon,
@@ -55,18 +79,21 @@ def run(map_name: str, agents: int, horizon: float, seed: int, frames: int, out:
         "policy": "greedy neighbour idleness",
         **metrics,
     }
-    atomic_write_text(out / f"{map_name}-patrol-metrics.json", json.dumps(record, indent=2) + "\n")
-    return record
+    atomic_write_text(out / f"{name}-patrol-metrics.json", json.dumps(result, indent=2) + "\n")
+    return result
 
 
 def write_gif(path: Path, frames: list[np.ndarray], fps: int) -> None:
-    """Animated GIF with pillow, written atomically."""
+    """Animated GIF with pillow, written atomically; every frame on one palette
+    (:func:`~topo_gym.render.frame_palette`), so a colour means the same idleness in each."""
     from PIL import Image
 
     if not frames:
         raise ValueError("no frames to write")
+    palette = Image.new("P", (1, 1))
+    palette.putpalette(frame_palette().ravel().tolist())
     images = [
-        Image.fromarray(f).convert("P", palette=Image.Palette.ADAPTIVE, colors=64) for f in frames
+        Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames
     ]
     buf = io.BytesIO()
     images[0].save(

@@ -19,7 +19,7 @@ from topo_base.config import did_you_mean, finite_number, is_integer, unknown_ke
 from .layout import N_SLOTS, Layout
 from .maps import MapSource, resolve
 from .metrics import compute_metrics, metrics_from_sim
-from .render import Renderer, render_ansi, render_rgb
+from .render import EnvRendering
 from .sim import PatrolSim
 from .starts import start_vertices
 
@@ -30,6 +30,7 @@ MAX_EPISODE_TICKS = 10**10
 REWARDS = ("idleness", "visit")
 ILLEGAL = ("nearest", "raise")
 RESET_OPTIONS = ("start",)
+IDLENESS_BOUND = 100.0  #: observed idleness is clipped here (x idleness_scale)
 
 
 class TopoPatrolEnv(gym.Env):
@@ -39,7 +40,9 @@ class TopoPatrolEnv(gym.Env):
     the choice of the agent standing at a vertex (``info["agent"]``); the
     simulation then runs to the next arrival of any agent and the observation
     is for the agent that must decide next (a semi-MDP). An edge of
-    ``weight_px`` pixel steps takes ``weight_px * resolution / speed`` seconds.
+    ``weight_px`` pixel steps takes ``weight_px * resolution / speed`` seconds;
+    a step's ``info["dt"]`` is the simulated seconds it advanced (to the next
+    arrival, or to the horizon), what a discount per second counts.
 
     ## Action Space
     ``Discrete(8)``: the compass direction of the edge to take, in the order
@@ -55,10 +58,12 @@ class TopoPatrolEnv(gym.Env):
     and per direction slot (8,): ``edge`` (1 if an edge leaves there),
     ``travel_time``, ``neighbor_idleness`` (shared idleness of the vertex
     reached), ``neighbor_degree`` (/ 8), ``agents_at`` (other agents standing
-    there) and ``agents_heading`` (agents on their way there). Times and
-    idleness are divided by ``idleness_scale`` = the sum of all edges' travel
-    times, so values are O(1). ``observation="global"`` adds ``idleness``
-    (N,), every vertex's idleness, whose size depends on the map.
+    there) and ``agents_heading`` (agents on their way there), as fractions of
+    the team. Times and idleness are divided by ``idleness_scale`` = the sum of
+    all edges' travel times (``travel_time`` <= 1); idleness is clipped at
+    ``IDLENESS_BOUND`` = 100. The bounds are the same for every map and team.
+    ``observation="global"`` adds ``idleness`` (N,), every vertex's idleness,
+    whose size depends on the map.
 
     ## Rewards
     ``"idleness"`` (default): minus the integral of the mean vertex idleness
@@ -78,7 +83,8 @@ class TopoPatrolEnv(gym.Env):
     ## Episode End
     Episodes are truncated when simulated time reaches ``horizon`` seconds;
     they never terminate. The last step's ``info["metrics"]`` holds every
-    figure of :mod:`topo_gym.metrics` (over [warmup, horizon]).
+    figure of :mod:`topo_gym.metrics` (over [warmup, horizon]), as does a
+    ``max_episode_steps`` cut (over [warmup, now]; see :mod:`topo_gym.wrappers`).
 
     ## Arguments
     ``map`` (bundled name, path to a ROS YAML, image, ``.graph`` or ``.json``, a
@@ -87,17 +93,18 @@ class TopoPatrolEnv(gym.Env):
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
     ``observation`` ("local"/"global"), ``reward`` ("idleness"/"visit"),
     ``illegal_action`` ("nearest"/"raise"), ``render_mode``
-    ("rgb_array"/"ansi"), ``keep_log`` (True: record every visit in
-    ``env.sim.log``, which evaluation's curves and CBLS read; False: keep only
-    the O(V) state the metrics need, with the same figures up to float
-    rounding, for long episodes and training). An episode lasts from one to
+    ("rgb_array"/"ansi"/"human", see :mod:`topo_gym.render`), ``keep_log`` (True:
+    record every visit in ``env.sim.log``, which evaluation's curves and CBLS
+    read; False: keep only the O(V) state the metrics need, with the same
+    figures up to float rounding, for long episodes and training). An episode
+    lasts from one to
     ``MAX_EPISODE_TICKS`` pixel steps of ``resolution / speed`` seconds.
 
     ## Version History
     * v0: initial version.
     """
 
-    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 8}
+    metadata = {"render_modes": ["rgb_array", "ansi", "human"], "render_fps": 8}
 
     def __init__(
         self,
@@ -179,7 +186,7 @@ class TopoPatrolEnv(gym.Env):
         self._build_static()
         self.keep_log = bool(keep_log)
         self.sim = PatrolSim(self.layout, self.n_agents, self.warmup_ticks, self.keep_log)
-        self._renderer = None
+        self.rendering = EnvRendering(self)  # render(), close(); .renderer() draws frames
         if not (isinstance(start, str) and start in ("spread", "random")):
             # explicit ids and poses need no randomness: check them now, not at reset
             start_vertices(self.layout, self.n_agents, start, None, self.initial_poses)
@@ -212,20 +219,20 @@ class TopoPatrolEnv(gym.Env):
     # ---- spaces -----------------------------------------------------------------
     def _build_spaces(self) -> None:
         n = self.layout.n_vertices
-        inf = np.float32(np.inf)
-        slot = spaces.Box(0.0, inf, (N_SLOTS,), np.float32)
+        unit = spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32)
+        idle = spaces.Box(0.0, IDLENESS_BOUND, (N_SLOTS,), np.float32)
         fields = {
             "position": spaces.Box(0.0, 1.0, (2,), np.float32),
             "degree": spaces.Box(0.0, 1.0, (1,), np.float32),
-            "edge": spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32),
-            "travel_time": slot,
-            "neighbor_idleness": slot,
-            "neighbor_degree": spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32),
-            "agents_at": spaces.Box(0.0, float(self.n_agents), (N_SLOTS,), np.float32),
-            "agents_heading": spaces.Box(0.0, float(self.n_agents), (N_SLOTS,), np.float32),
+            "edge": unit,
+            "travel_time": unit,
+            "neighbor_idleness": idle,
+            "neighbor_degree": unit,
+            "agents_at": unit,
+            "agents_heading": unit,
         }
         if self.observation_mode == "global":
-            fields["idleness"] = spaces.Box(0.0, inf, (n,), np.float32)
+            fields["idleness"] = spaces.Box(0.0, IDLENESS_BOUND, (n,), np.float32)
         self.observation_space = spaces.Dict(fields)
         self.action_space = spaces.Discrete(N_SLOTS)
 
@@ -253,7 +260,8 @@ class TopoPatrolEnv(gym.Env):
         static[:, 2] = lay.degrees / 8.0
         o = 3
         static[:, o : o + N_SLOTS] = lay.mask
-        static[:, o + N_SLOTS : o + 2 * N_SLOTS] = lay.weight_array * self._tick_to_obs
+        travel = np.minimum(lay.weight_array * self._tick_to_obs, 1.0)  # > 1: odd files only
+        static[:, o + N_SLOTS : o + 2 * N_SLOTS] = travel
         static[:, o + 2 * N_SLOTS : o + 3 * N_SLOTS] = np.where(
             lay.mask, lay.degrees[safe] / 8.0, 0.0
         )
@@ -286,6 +294,8 @@ class TopoPatrolEnv(gym.Env):
             self.layout, self.n_agents, start, self.np_random, self.initial_poses
         )
         self.sim.reset(starts)
+        if self.render_mode == "human":
+            self.render()
         return self._observation(), self._info()
 
     def step(self, action):
@@ -317,6 +327,7 @@ class TopoPatrolEnv(gym.Env):
         gained = 0
         truncated = False
         collected = sim.arrival_idleness_total
+        departed = sim.tick
         while not sim.needs_decision():
             if sim.next_event_tick() >= self.horizon_ticks:
                 gained += sim.advance(self.horizon_ticks)
@@ -329,8 +340,11 @@ class TopoPatrolEnv(gym.Env):
             reward = (sim.arrival_idleness_total - collected) * self._tick_to_obs
         focus = self._focus_agent()
         info = self._info(focus)
+        info["dt"] = (sim.tick - departed) * self.seconds_per_tick
         if truncated:
             info["metrics"] = self.metrics()
+        if self.render_mode == "human":
+            self.render()
         return self._observation(focus), float(reward), False, truncated, info
 
     def action_masks(self) -> np.ndarray:
@@ -385,15 +399,15 @@ class TopoPatrolEnv(gym.Env):
         buf = self._static_rows[v].copy()  # one fresh buffer per call; the obs are its views
         t = sim.tick
         lv, present, heading = sim.last_visit, sim.present, sim.heading
-        k = self._tick_to_obs
+        k, bound, team = self._tick_to_obs, IDLENESS_BOUND, 1.0 / self.n_agents
         base = self._N_STATIC
         for slot, u in self._dynamic[v]:
-            buf[base + slot] = (t - lv[u]) * k
-            buf[base + N_SLOTS + slot] = present[u]
-            buf[base + 2 * N_SLOTS + slot] = heading[u]
+            buf[base + slot] = min((t - lv[u]) * k, bound)
+            buf[base + N_SLOTS + slot] = present[u] * team
+            buf[base + 2 * N_SLOTS + slot] = heading[u] * team
         obs = {name: buf[sl] for name, sl in self._slices}
         if self.observation_mode == "global":
-            obs["idleness"] = (sim.idleness_all() * k).astype(np.float32)
+            obs["idleness"] = np.minimum(sim.idleness_all() * k, bound).astype(np.float32)
         return obs
 
     def _info(self, agent: int | None = None) -> dict[str, Any]:
@@ -418,14 +432,10 @@ class TopoPatrolEnv(gym.Env):
             gym.logger.warn("render() called without render_mode; pass render_mode='rgb_array'")
             return None
         self._require_started()
-        if self.render_mode == "ansi":
-            return render_ansi(self)
-        if self._renderer is None:
-            self._renderer = Renderer(self.layout, self._classes)
-        return render_rgb(self, self._renderer)
+        return self.rendering.render()
 
     def close(self):
-        self._renderer = None
+        self.rendering.close()
 
 
 def raise_unknown(kwargs: dict) -> None:

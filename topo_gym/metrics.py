@@ -15,6 +15,11 @@ Names (used everywhere: env info, results tables):
   ``stddev_interval``, ``max_interval`` over all scored intervals;
   ``visits`` (scored visits), ``avg_visits`` (per vertex) and ``cycles``
   (complete patrol cycles: the fewest scored visits of any vertex).
+- ``never_visited``: vertices no agent reached in the whole episode (a start counts as
+  a visit). Such a vertex's idleness grows from 0 to the horizon, so WI equals the
+  horizon, while it adds 0 to ``avg_idleness`` and its relatives: a run with
+  ``never_visited > 0`` can have a small ``avg_idleness`` and a huge AGI
+  (see docs/metrics.md).
 
 Times are in seconds: ticks x ``seconds_per_tick``.
 """
@@ -37,6 +42,7 @@ METRIC_NAMES = (
     "visits",
     "avg_visits",
     "cycles",
+    "never_visited",
 )
 
 
@@ -102,6 +108,7 @@ def compute_metrics(
     out["visits"] = int(len(iv))
     out["avg_visits"] = float(len(iv)) / n
     out["cycles"] = int(count.min())
+    out["never_visited"] = int(n - len(np.unique(vertices)))
     return out
 
 
@@ -137,4 +144,5 @@ def metrics_from_sim(sim, horizon_ticks: float, seconds_per_tick: float) -> dict
     out["visits"] = total_visits
     out["avg_visits"] = total_visits / n
     out["cycles"] = int(counts.min())
+    out["never_visited"] = int(np.count_nonzero(np.asarray(sim.visit_count) == 0))
     return out

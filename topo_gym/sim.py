@@ -50,6 +50,10 @@ class PatrolSim:
         self.warmup_ticks = warmup_ticks
         self.keep_log = keep_log
         self.started = False
+        # the by-last-visit list in id order, copied at each reset: copying a list is far
+        # cheaper than building its int objects again (V of them)
+        self._prev0 = list(range(-1, self.n - 1))
+        self._next0 = list(range(1, self.n)) + [-1]
 
     # ---- episode ----------------------------------------------------------
     def reset(self, starts: list[int]) -> None:
@@ -59,8 +63,8 @@ class PatrolSim:
         self.own_last_visit = [[0] * n for _ in range(self.n_agents)]
         self.sum_last_visit = 0
         # linked list of vertices by last visit (head = oldest); -1 ends it
-        self._prev = list(range(-1, n - 1))
-        self._next = list(range(1, n)) + [-1]
+        self._prev = self._prev0.copy()
+        self._next = self._next0.copy()
         self._head, self._tail = (0, n - 1) if n else (-1, -1)
         self.worst_idleness = 0  # WI so far, ticks
         self.integral2 = 0  # 2 x integral of summed idleness, ticks^2 (exact)

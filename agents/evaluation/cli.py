@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
 from pathlib import Path
 
+from extraction.bundled import DEFAULT_MAP, bundled_names
 from topo_base import data
 from topo_base.cli import Parser, run_main
 from topo_base.config import finite_number, is_integer, read_mapping, unknown_key
+from topo_gym.maps import GRAPH_SUFFIXES, MAP_SUFFIXES
 
 from .grid import DEFAULTS, check_unique, evaluate, map_identity
 
@@ -17,15 +21,46 @@ def build_parser() -> argparse.ArgumentParser:
     p = Parser(prog="topo-eval", description=__doc__)
     p.add_argument("--config", type=Path, help="suite YAML (defaults block + maps/agents/policies)")
     p.add_argument(
-        "--maps", nargs="+", help="bundled map names or paths (.graph, .json, .yaml, image)"
+        "--maps",
+        nargs="+",
+        help="bundled map names or paths (.graph, .json, .yaml, image) (default: the maps "
+        "of the ppo:RUN/model.zip policies' runs)",
     )
-    p.add_argument("--agents", nargs="+", type=int, help="team sizes")
+    p.add_argument(
+        "--agents",
+        nargs="+",
+        type=int,
+        help="team sizes (default: those of the ppo:RUN/model.zip policies' runs)",
+    )
     p.add_argument("--policies", nargs="+", help="strategy names, or ppo:PATH for a learned model")
-    p.add_argument("--seeds", type=int, help="run seeds 0..N-1 (start positions and tie-breaks)")
-    p.add_argument("--horizon", type=float, help="simulated seconds per run")
-    p.add_argument("--warmup", type=float, help="seconds excluded from every figure")
-    p.add_argument("--speed", type=float, help="agent speed, m/s")
-    p.add_argument("--workers", type=int, help="processes (default: all cores)")
+    p.add_argument(
+        "--seeds",
+        type=int,
+        help=f"run seeds 0..N-1: start positions and tie-breaks (default: {DEFAULTS['seeds']})",
+    )
+    p.add_argument(
+        "--horizon",
+        type=float,
+        help=f"simulated seconds per run (default: {DEFAULTS['horizon']:g})",
+    )
+    p.add_argument(
+        "--warmup",
+        type=float,
+        help=f"seconds excluded from every figure (default: {DEFAULTS['warmup']:g})",
+    )
+    p.add_argument("--speed", type=float, help=f"agent speed, m/s (default: {DEFAULTS['speed']:g})")
+    p.add_argument(
+        "--workers", type=int, help="processes, or Ray tasks at a time (default: all cores)"
+    )
+    p.add_argument(
+        "--backend",
+        choices=("pool", "ray"),
+        default="pool",
+        help="what runs the jobs: a process pool on this machine, or Ray (docs/ray.md)",
+    )
+    p.add_argument(
+        "--address", help="with --backend ray: the Ray cluster to join (auto, HOST:PORT)"
+    )
     p.add_argument(
         "--resume", action="store_true", help="keep the rows in OUT/results.csv, run the rest"
     )
@@ -82,16 +117,55 @@ def load_suite(path: Path) -> dict:
         )
 
     def beside(m: str) -> str:
-        if m.startswith(data.PREFIX):
-            return data.expand(m)
-        # a file beside the YAML (or a relative path from it) wins; else a bundled name
-        candidate = (path.parent / m).resolve()
-        return str(candidate) if candidate.is_file() else m
+        return relative_to(m, path.parent)
 
     _check_unique(out, lambda key: f"{path}: {key}", beside)
     if out.get("maps"):
         out["maps"] = [beside(m) for m in out["maps"]]
+    if out.get("policies"):  # ppo:PATH models, like maps, relative to the YAML
+        out["policies"] = [
+            f"ppo:{beside(p[4:])}" if p.startswith("ppo:") and p[4:] else p for p in out["policies"]
+        ]
     return out
+
+
+def relative_to(m: str, folder: Path) -> str:
+    """A config's map (or model) path as read from ``folder``, the config's: ``data:``
+    paths under the data root, absolute paths as they are, a name (a bundled map's: no
+    folder, no file suffix) as a name unless a file of that name is in ``folder``, any
+    other relative path from ``folder``."""
+    if m.startswith(data.PREFIX):
+        return data.expand(m)
+    candidate = folder / m
+    suffix = Path(m).suffix.lower()
+    is_name = m in bundled_names() or (
+        os.sep not in m and suffix not in (*GRAPH_SUFFIXES, *MAP_SUFFIXES, ".zip")
+    )
+    if Path(m).is_absolute() or (is_name and not candidate.exists()):
+        return m  # a bundled map's name (a misspelt one gets a did-you-mean)
+    return str(candidate.resolve())
+
+
+def runs_grid(policies: list[str]) -> dict:
+    """The maps and team sizes of the runs whose ``ppo:RUN/model.zip`` models are in
+    ``policies``, read from each run's config.yaml (``env.map``, ``env.n_agents``; the
+    env's defaults where it gives none), in order, each once; {} without such a run."""
+    grid: dict = {"maps": [], "agents": []}
+    for p in policies:
+        config = Path(p[4:]).parent / "config.yaml" if p.startswith("ppo:") else None
+        if config is None or not config.is_file():
+            continue
+        env = read_mapping(config).get("env") or {}
+        if not isinstance(env, dict):
+            raise ValueError(f"{config}: 'env' must be a mapping of key: value, got {env!r}")
+        m, k = env.get("map", DEFAULT_MAP), env.get("n_agents", 1)
+        if not isinstance(m, str) or not (is_integer(k) and k > 0):
+            raise ValueError(f"{config}: env: map must be a name or path and n_agents >= 1")
+        m = relative_to(m, config.parent)
+        for key, value in (("maps", m), ("agents", int(k))):
+            if value not in grid[key]:
+                grid[key].append(value)
+    return grid if grid["maps"] else {}
 
 
 def _check_unique(grid: dict, where, locate=str) -> None:
@@ -112,23 +186,40 @@ def run(argv: list[str] | None = None) -> str:
         value = getattr(args, key)
         if value is not None:
             suite[key] = value
+    if suite.get("policies") and not (suite.get("maps") and suite.get("agents")):
+        # ppo:RUN/model.zip: the run's own map and team size (its config.yaml)
+        for key, values in runs_grid(suite["policies"]).items():
+            suite.setdefault(key, values)
+            suite[key] = suite[key] or values
     missing = [k for k in ("maps", "agents", "policies") if not suite.get(k)]
     if missing:
-        raise ValueError(f"missing --{' --'.join(missing)} (or a --config suite naming them)")
-    rows = evaluate(
-        suite["maps"],
-        suite["agents"],
-        suite["policies"],
-        seeds=int(suite.get("seeds", DEFAULTS["seeds"])),
-        horizon=float(suite.get("horizon", DEFAULTS["horizon"])),
-        warmup=float(suite.get("warmup", DEFAULTS["warmup"])),
-        speed=float(suite.get("speed", DEFAULTS["speed"])),
-        out_dir=args.output,
-        resume=args.resume,
-        workers=args.workers,
-        progress=not args.no_progress,
-        config=suite,
-    )
+        raise ValueError(
+            f"missing --{' --'.join(missing)} (or a --config suite naming them, or a "
+            "ppo:RUN/model.zip policy whose run's config.yaml does)"
+        )
+    backend = None
+    if args.backend == "ray":
+        from .ray_backend import RayBackend  # Ray's first import is slow: only when asked
+
+        backend = RayBackend(address=args.address, workers=args.workers)
+    elif args.address is not None:
+        raise ValueError("--address is for --backend ray; add --backend ray or drop --address")
+    with backend or contextlib.nullcontext():  # a cluster is joined before anything is written
+        rows = evaluate(
+            suite["maps"],
+            suite["agents"],
+            suite["policies"],
+            seeds=int(suite.get("seeds", DEFAULTS["seeds"])),
+            horizon=float(suite.get("horizon", DEFAULTS["horizon"])),
+            warmup=float(suite.get("warmup", DEFAULTS["warmup"])),
+            speed=float(suite.get("speed", DEFAULTS["speed"])),
+            out_dir=args.output,
+            resume=args.resume,
+            workers=args.workers,
+            progress=not args.no_progress,
+            config=suite,
+            backend=backend,
+        )
     return f"{len(rows)} runs -> {args.output}/results.csv, results.json, results.md"
 
 

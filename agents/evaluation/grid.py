@@ -6,10 +6,12 @@ compared from the same places. Each map is resolved once per evaluation (a ROS
 YAML or image is extracted once) and handed to the runs. Rows are appended to
 ``results.csv`` as runs finish, with their IGI curves in ``curves.jsonl`` (an
 interrupted grid keeps what finished; ``resume=True`` skips it, see
-:mod:`agents.evaluation.store`), runs are spread over the CPU cores with the
-standard library's process pool, and at the end ``results.json`` (rows, curves,
-provenance), ``results.md`` (tables with 95 % confidence intervals and lower
-bounds) and plots are written (:mod:`agents.evaluation.report`).
+:mod:`agents.evaluation.store`), runs are executed by a :class:`Backend` (by default
+:class:`ProcessPool`, the standard library's process pool over the CPU cores; Ray
+past one machine, :mod:`agents.evaluation.ray_backend`), and at the end
+``results.json`` (rows, curves, provenance), ``results.md`` (tables with 95 %
+confidence intervals and lower bounds) and plots are written
+(:mod:`agents.evaluation.report`).
 """
 
 from __future__ import annotations
@@ -18,10 +20,12 @@ import multiprocessing
 import os
 import sys
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import closing
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from tqdm import tqdm
@@ -210,12 +214,14 @@ def evaluate(
     workers: int | None = None,
     progress: bool = True,
     config: dict | None = None,
+    backend: Backend | None = None,
 ) -> list[dict]:
     """Run the grid and return one row per (map, team size, policy, seed).
 
     With ``out_dir``, rows are appended to ``out_dir/results.csv`` as they finish
     and the JSON, markdown and plots are written at the end; ``resume`` keeps
-    the rows already there and runs only the missing ones.
+    the rows already there and runs only the missing ones. ``backend`` runs the
+    jobs (default: ``ProcessPool(workers)``); every backend gives the same rows.
     """
     maps, teams, policies = [str(m) for m in maps], [int(k) for k in teams], list(policies)
     seed_list = list(range(seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
@@ -228,6 +234,8 @@ def evaluate(
     if workers is not None and not (is_integer(workers) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     sources = validate(maps, teams, policies, speed, horizon, warmup)
+    if backend is None:
+        backend = ProcessPool(workers)
     jobs = [
         Job(m, k, p, s, float(horizon), float(warmup), float(speed))
         for m in maps
@@ -246,13 +254,14 @@ def evaluate(
     writer = ResultsWriter(out, resume) if out is not None else None
     bar = tqdm(total=len(todo), unit="run", file=sys.stderr, disable=not (progress and todo))
     try:
-        for row in _run_all(todo, sources, workers):
-            curve = row.pop("curve")
-            curves[key_of_row(row)] = curve
-            rows.append(row)
-            if writer is not None:
-                writer.write(row, curve)
-            bar.update(1)
+        with closing(backend.run(todo, sources)) as finished:
+            for row in finished:
+                curve = row.pop("curve")
+                curves[key_of_row(row)] = curve
+                rows.append(row)
+                if writer is not None:
+                    writer.write(row, curve)
+                bar.update(1)
     finally:
         bar.close()
         if writer is not None:
@@ -289,6 +298,26 @@ def evaluate(
             config,
         )
     return rows
+
+
+class Backend(Protocol):
+    """What executes a grid's jobs: ``run(jobs, sources)`` yields each job's row (what
+    :func:`run_job` returns, its curve included) as the job finishes, in any order, and
+    raises a job's exception; closing the iterator before the end (an error, Ctrl-C)
+    stops the jobs not yet finished. ``sources`` holds every job's map, resolved."""
+
+    def run(self, jobs: list[Job], sources: dict[str, MapSource]) -> Iterator[dict]: ...
+
+
+@dataclass(frozen=True)
+class ProcessPool:
+    """The jobs in this process (one worker, or one job) or in a pool of ``workers``
+    processes (default: one per CPU core)."""
+
+    workers: int | None = None
+
+    def run(self, jobs: list[Job], sources: dict[str, MapSource]) -> Iterator[dict]:
+        return _run_all(jobs, sources, self.workers)
 
 
 def _run_all(jobs: list[Job], sources: dict[str, MapSource], workers: int | None):
@@ -336,4 +365,4 @@ def _run_in_worker(job: Job) -> dict:
     return run_job(job, _worker_sources[job.map])
 
 
-__all__ = ["DEFAULTS", "Job", "evaluate", "run_job"]
+__all__ = ["DEFAULTS", "Backend", "Job", "ProcessPool", "evaluate", "run_job"]

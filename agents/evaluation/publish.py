@@ -5,7 +5,13 @@
 The checks are computed from the rows, reported, not tuned: is RAND the worst
 strategy (highest mean AGI) on every map and team size, and do the
 coordinated strategies (SEBS, CBLS, DTAG, MSP, TSP) beat the reactive ones
-(RAND, CR, HCR, HPCC) by more with large teams than with small ones.
+(RAND, CR, HCR, HPCC) by more with large teams than with small ones; and in how
+many runs some vertex was never visited (those cells are marked † in the tables).
+
+Notes that must survive a regeneration (the evidence behind a strategy's
+implementation, say) live in ``<output stem>-notes.md`` beside the output
+(``docs/baselines-notes.md`` for ``docs/baselines.md``; ``--notes`` names another
+file): publish appends that file's text after the tables, unchanged.
 """
 
 from __future__ import annotations
@@ -35,10 +41,21 @@ def sanity(rows: list[dict], bounds: list[dict] | None = None) -> list[str]:
             if (r["map"], int(r["n_agents"])) in lb
             and float(r["horizon"]) - float(r["warmup"]) >= 2 * lb[(r["map"], int(r["n_agents"]))]
         ]
-        below = [r for r in applies if float(r["wi"]) < lb[(r["map"], int(r["n_agents"]))] - 1e-9]
+        # results.csv holds WI to 0.01 s: a run at the bound may read up to 0.005 s below it
+        below = [r for r in applies if float(r["wi"]) < lb[(r["map"], int(r["n_agents"]))] - 0.005]
         out.append(
             f"The WI lower bound exceeds the WI of {len(below)} of the {len(applies)} runs where "
             "it applies (horizon - warmup at least twice the bound)."
+        )
+    if any("never_visited" in r for r in rows):
+        unvisited = [r for r in rows if float(r.get("never_visited", 0) or 0) > 0]
+        by_policy: dict[str, int] = {}
+        for r in unvisited:
+            by_policy[r["policy"]] = by_policy.get(r["policy"], 0) + 1
+        detail = ", ".join(f"{p} {c}" for p, c in sorted(by_policy.items()))
+        out.append(
+            f"Some vertex was never visited in {len(unvisited)} of the {len(rows)} runs"
+            + (f" ({detail}); their cells are marked †." if detail else ".")
         )
     maps = sorted({r["map"] for r in rows})
     teams = sorted({int(r["n_agents"]) for r in rows})
@@ -136,6 +153,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--output", type=Path, default=Path("docs/baselines.md"))
     ap.add_argument("--command", default="make baselines", help="how the folder was made")
     ap.add_argument("--compare", type=Path, help="a second folder (e.g. the extracted-graph suite)")
+    ap.add_argument(
+        "--notes",
+        type=Path,
+        help="text appended after the tables (default: <output stem>-notes.md beside the "
+        "output, if it exists)",
+    )
     args = ap.parse_args(argv)
     try:
         publish(args)
@@ -144,6 +167,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"agents.evaluation.publish: error: {what}", file=sys.stderr)
         return 2
     return 0
+
+
+def notes_text(args: argparse.Namespace) -> str:
+    """The notes appended to the output: ``args.notes`` (which must exist), else
+    ``<output stem>-notes.md`` beside the output if there is one, else nothing."""
+    notes = getattr(args, "notes", None)
+    if notes is not None:
+        if not notes.is_file():
+            raise ValueError(f"--notes {notes}: no such file")
+        return notes.read_text()
+    default = args.output.parent / f"{args.output.stem}-notes.md"
+    return default.read_text() if default.is_file() else ""
 
 
 def publish(args: argparse.Namespace) -> None:
@@ -175,6 +210,9 @@ def publish(args: argparse.Namespace) -> None:
     lines.append(body.replace("\n## ", "\n### ").lstrip("\n"))
     if other is not None:
         lines += ["", *compare_section(rows, other)]
+    notes = notes_text(args)
+    if notes:
+        lines += ["", notes.rstrip("\n")]
     lines += ["", "## Plots", ""]
     for png in pictures:
         lines.append(f"![{png.stem}]({figures.name}/{png.name})")

@@ -1,5 +1,6 @@
 """Results of an evaluation grid: JSON with provenance, markdown tables (means with
-95 % Student-t confidence intervals, the WI lower bounds), plots."""
+95 % Student-t confidence intervals, the WI lower bounds; a cell is marked † when some
+vertex was never visited in one of its runs), plots (confidence whiskers clipped at 0)."""
 
 from __future__ import annotations
 
@@ -111,15 +112,29 @@ def write_reports(
         pass
 
 
+#: appended to a table cell where some vertex was never visited in one of its runs
+NEVER_VISITED_MARK = "†"
+
+
+def never_visited(runs: list[dict]) -> bool:
+    """True if some vertex was never visited in one of ``runs`` (rows without the
+    ``never_visited`` column, from older evaluations, count as fully visited)."""
+    return any(float(r.get("never_visited", 0) or 0) > 0 for r in runs)
+
+
 def markdown(rows, maps, teams, policies, bounds, window) -> str:
-    """Per map: policies x team sizes, mean and 95 % CI over seeds of AGI and WI; best in bold."""
+    """Per map: policies x team sizes, mean and 95 % CI over seeds of AGI and WI; best in
+    bold; † where some vertex was never visited in one of the cell's runs."""
     lines = [
         "# Evaluation results",
         "",
         "Mean over seeds ± half-width of the 95 % confidence interval (Student t), in seconds; "
         "the best mean of each column is in **bold**. The WI lower bound row gives ≥ bound "
         "where horizon - warmup is at least twice the bound, and (bound, not compared) where "
-        "the runs are too short to be held to it.",
+        "the runs are too short to be held to it. "
+        f"{NEVER_VISITED_MARK} marks a cell where, in at least one seed, some vertex was "
+        "never visited: its idleness grew from 0 to the horizon (WI = horizon) and it "
+        "counts 0 in avg_idleness (docs/metrics.md).",
         "",
     ]
     for m in maps:
@@ -133,22 +148,24 @@ def markdown(rows, maps, teams, policies, bounds, window) -> str:
                 + " |"
             )
             lines += [header, "|---" * (len(teams) + 1) + "|"]
-            cells = {}
+            cells, marked = {}, set()
             for p in policies:
                 for k in teams:
-                    vals = [
-                        r[metric]
-                        for r in rows
-                        if r["map"] == m and r["policy"] == p and r["n_agents"] == k
+                    runs = [
+                        r for r in rows if r["map"] == m and r["policy"] == p and r["n_agents"] == k
                     ]
+                    vals = [r[metric] for r in runs]
                     cells[(p, k)] = mean_ci(vals) if vals else (np.nan, np.nan)
+                    if never_visited(runs):
+                        marked.add((p, k))
             best = {k: np.nanmin([cells[(p, k)][0] for p in policies]) for k in teams}
             for p in policies:
                 out = []
                 for k in teams:
                     mu, ci = cells[(p, k)]
                     text = "–" if np.isnan(mu) else f"{mu:.1f} ± {ci:.1f}"
-                    out.append(f"**{text}**" if not np.isnan(mu) and mu == best[k] else text)
+                    text = f"**{text}**" if not np.isnan(mu) and mu == best[k] else text
+                    out.append(text + (f" {NEVER_VISITED_MARK}" if (p, k) in marked else ""))
                 lines.append(f"| {p} | " + " | ".join(out) + " |")
             if metric == "wi" and bounds:
                 out = []
@@ -189,7 +206,7 @@ def plots(out: Path, rows, curves, maps, teams, policies, horizon) -> None:
                     for k in teams
                 ]
                 x = np.arange(len(teams)) + i * width
-                ax.bar(x, [s[0] for s in stats], width, yerr=[s[1] for s in stats], label=p)
+                ax.bar(x, [s[0] for s in stats], width, yerr=whiskers(stats), label=p)
             ax.set_xticks(
                 np.arange(len(teams)) + width * (len(policies) - 1) / 2, [str(k) for k in teams]
             )
@@ -216,6 +233,15 @@ def plots(out: Path, rows, curves, maps, teams, policies, horizon) -> None:
         fig.tight_layout()
         fig.savefig(out / f"{safe}-idleness.png", dpi=90)
         plt.close(fig)
+
+
+def whiskers(stats: list[tuple[float, float]]) -> np.ndarray:
+    """Matplotlib ``yerr`` (2 x n: below, above) of (mean, half-width) pairs, clipped so
+    that no whisker goes below 0 (idleness is never negative)."""
+    mu = np.array([s[0] for s in stats], dtype=float)
+    half = np.array([s[1] for s in stats], dtype=float)
+    below = np.minimum(half, np.maximum(mu, 0.0))
+    return np.vstack([below, half])
 
 
 def mean_ci(values: list[float]) -> tuple[float, float]:

@@ -6,6 +6,11 @@ A row in results.csv is a finished run with its curve. ``--resume`` keeps the wh
 rows, drops a partial last row (cut short, unterminated, unparsable) and a cut last
 curve line, rewriting the files atomically first, and refuses a damaged header or
 inner row, a run given twice, and runs made with other settings, naming the line.
+
+Numbers are written rounded to what a run measures (:func:`csv_row`): times in seconds to
+0.01 s (finer than the clock's tick on every suite map, 0.05-0.15 s at 1 m/s, so no
+two visit times merge), ``avg_visits`` to 0.01, counts as integers; the settings
+(speed, horizon, warm-up) as given, since they name the run.
 """
 
 from __future__ import annotations
@@ -30,12 +35,35 @@ CSV_COLUMNS = (
     "warmup",
     "wall_s",
 )
+#: the columns in seconds, written to :data:`SECONDS_DIGITS` decimals
+SECONDS_COLUMNS = tuple(
+    k for k in METRIC_NAMES if k not in ("visits", "avg_visits", "cycles", "never_visited")
+) + ("wall_s",)
+SECONDS_DIGITS = 2
+#: the count columns, written as integers
+COUNT_COLUMNS = ("visits", "cycles", "never_visited")
+
 #: the columns naming a run (a job's key, in this order)
 KEY_COLUMNS = ("map", "n_agents", "policy", "seed", "speed", "horizon", "warmup")
 
 
 def key_of_row(r: dict) -> tuple:
     return tuple(r[k] for k in KEY_COLUMNS)
+
+
+def csv_row(row: dict) -> dict:
+    """``row`` as written to results.csv: seconds to 0.01 s, ``avg_visits`` to 0.01,
+    counts as integers, everything else (names, seed, settings) unchanged."""
+    out = dict(row)
+    for k in SECONDS_COLUMNS:
+        if k in out:
+            out[k] = round(float(out[k]), SECONDS_DIGITS)
+    if "avg_visits" in out:
+        out["avg_visits"] = round(float(out["avg_visits"]), 2)
+    for k in COUNT_COLUMNS:
+        if k in out:
+            out[k] = int(out[k])
+    return out
 
 
 @dataclass
@@ -216,11 +244,15 @@ class ResultsWriter:
             self._csv.flush()
 
     def write(self, row: dict, curve: list) -> None:
-        """The curve first: a row in results.csv is a finished run with its curve."""
-        record = {"key": list(key_of_row(row)), "igi": curve}
+        """The curve first: a row in results.csv is a finished run with its curve; the row
+        is written rounded (:func:`csv_row`)."""
+        record = {
+            "key": list(key_of_row(row)),
+            "igi": [round(float(x), SECONDS_DIGITS) for x in curve],
+        }
         self._curves.write(json.dumps(record, default=float) + "\n")
         self._curves.flush()
-        self._writer.writerow(row)
+        self._writer.writerow(csv_row(row))
         self._csv.flush()
 
     def close(self) -> None:

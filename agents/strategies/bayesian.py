@@ -12,6 +12,12 @@ never counts itself.
 
 GBS: ``gain = idl / max(cost, edge_min)``; ``P = G1 * exp(ln(1/G1) / G2 * gain)`` if
 ``gain < G2`` else 1; the highest P wins. G1 = 0.1, G2 = 100, edge_min = 1 unless set.
+P increases with the gain, so below G2 GBS is the greedy choice of the highest
+``idl / max(cost, edge_min)`` (G1 and G2 only matter once gains saturate). GBS announces
+nothing (``GBS_Agent.cpp`` broadcasts arrivals only), so a robot reaching the vertex a
+teammate has just left sees the table the teammate saw, bar that vertex, and follows it:
+on a graph without patrolling_sim's physical interference (robots within 2 m stop for
+3 s) such convoys last, and GBS teams scale poorly (docs/baselines-notes.md).
 With ``map_table=True`` (default) and the env's ``map_name`` one of grid / example /
 cumberland, G2 comes from patrolling_sim's per-map, per-team-size table (other team
 sizes keep 100) and edge_min from the per-map column (1 / 20 / 50 px, for every team
@@ -28,7 +34,15 @@ later patrolling_sim version of ``SEBS_Agent.cpp`` does).
 CBLS: per robot, ``node_count[v]``, ``avg_idl[v]`` (running mean of the idleness seen at
 each visit) and one weight per arc (directed neighbour pair), all weights 1.0 at start;
 likelihood of an arc = its weight / sum of the robot's weights over all arcs. See
-:class:`ConcurrentBayesianLearning` for the decision and the learning update.
+:class:`ConcurrentBayesianLearning` for the decision and the learning update. Checked
+against ``CBLS_Agent.cpp`` and ``algorithms.cpp`` (``learning_algorithm``,
+``update_likelihood_new``): idleness in seconds, the learning step after the arrival
+has reset the chosen vertex, ``+-(1 - H)`` with H normalised by log2(#candidates),
+weights clamped to [0.5, 2]. The prior is ``cur_avg``, which weighs the current
+idleness ``1 / (node_count + 1)``: as visits accumulate it follows each vertex's past
+mean, not its present idleness, and AGI grows with the episode's length (the source's
+rule; ``prior="idleness"`` uses the shared idleness instead, not patrolling_sim's,
+docs/baselines-notes.md).
 
 Decided corner cases:
 
@@ -200,6 +214,10 @@ class ConcurrentBayesianLearning(Policy):
     c->v; best posterior wins (ties: shorter edge, then seeded); the entropy of the
     normalised posterior over log2(#candidates), capped at 1, sets the size of the
     learning step applied on arrival (see the module docstring).
+
+    ``prior="average"`` (default) is patrolling_sim's ``cur_avg`` as above;
+    ``prior="idleness"`` uses the shared idleness now for ``cur_avg`` (first and second
+    layer), a variant that is not patrolling_sim's.
     """
 
     name = "CBLS"
@@ -207,6 +225,17 @@ class ConcurrentBayesianLearning(Policy):
     W_FIRST = 0.75
     W_MIN, W_MAX = 0.5, 2.0
     EPS = 0.001
+    #: what the prior reads: patrolling_sim's ``cur_avg`` ("average", the default) or the
+    #: shared instantaneous idleness ("idleness"; a variant, not patrolling_sim's)
+    PRIORS = ("average", "idleness")
+
+    def __init__(self, prior: str = "average", **params):
+        super().__init__(**params)
+        if prior not in self.PRIORS:
+            raise ValueError(
+                f"{self.name}: prior={prior!r}: expected one of {', '.join(self.PRIORS)}"
+            )
+        self.prior = prior
 
     def reset(self, env, seed: int | None = None) -> None:
         super().reset(env, seed)
@@ -246,8 +275,11 @@ class ConcurrentBayesianLearning(Policy):
         self._log_pos = len(log)
 
     def cur_avg_idl(self, v: int) -> float:
-        """``(avg_idl * count + idleness now) / (count + 1)`` (seconds, shared idleness)."""
+        """``(avg_idl * count + idleness now) / (count + 1)`` (seconds, shared idleness);
+        with ``prior="idleness"``, the idleness now."""
         idl = (self.sim.tick - self.sim.last_visit[v]) * self.env.seconds_per_tick
+        if self.prior == "idleness":
+            return float(idl)
         c = float(self.node_count[v])
         return (self.avg_idl[v] * c + idl) / (c + 1.0)
 

@@ -1,22 +1,42 @@
 """topo-train's YAML config: defaults, then the file's blocks, every value checked.
 
 Blocks: ``defaults`` (seed, total_timesteps, n_envs, vec_env, checkpoint_every,
-device, progress_bar), ``env`` (keyword arguments of TopoPatrol-v0, checked by
+device, progress_bar, eval_every, eval_episodes, baselines), ``env`` (keyword arguments of TopoPatrol-v0, checked by
 making the env) and ``ppo`` (keyword arguments of sb3-contrib's MaskablePPO).
 YAML is never evaluated: ``policy_kwargs.activation_fn`` is a name from
 :data:`ACTIVATIONS`. The ``ppo`` values MaskablePPO would refuse only once training
 runs, or would train into NaN with, are checked here (:data:`_PPO_RULES`, and the
 minibatches of a rollout against ``defaults.n_envs``). Errors are ValueErrors naming
 the file, the block and the key.
+
+Paths in the ``env`` block (``map``, ``initial_poses``) are read relative to the
+YAML's folder (a bundled map's name stays a name unless a file of that name is
+there; ``data:`` paths stay as written, read under the data root when the env is
+made). :func:`config_for_map` builds the same config for ``topo-train --map M
+--agents K``: the committed :data:`DEFAULT_CONFIG` with ``env.map`` and
+``env.n_agents`` set; both take ``--set`` overrides (:mod:`.overrides`).
 """
 
 from __future__ import annotations
 
 import inspect
+import os
 import re
 from pathlib import Path
 
-from topo_base.config import finite_number, is_integer, read_mapping, unknown_key
+from agents.strategies import POLICIES
+from extraction.bundled import bundled_names
+from topo_base import data
+from topo_base.config import (
+    did_you_mean,
+    finite_number,
+    is_integer,
+    read_mapping,
+    unknown_key,
+)
+from topo_gym.maps import GRAPH_SUFFIXES, MAP_SUFFIXES
+
+from .overrides import apply_overrides, env_arguments
 
 DEFAULTS = {
     "seed": 0,
@@ -26,7 +46,18 @@ DEFAULTS = {
     "checkpoint_every": 10_000,
     "device": "cpu",
     "progress_bar": True,
+    "eval_every": 10_000,  # steps between the evaluations that keep best_model.zip
+    "eval_episodes": 3,  # episodes of each evaluation (and of each policy in the report)
+    "baselines": ["CR", "SEBS", "TSP"],  # the strategies the report compares the model with
 }
+#: the config ``topo-train --map M --agents K`` starts from
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "train" / "default.yaml"
+#: most envs (and evaluation episodes) a run may use: the seeds of training, evaluation
+#: and report episodes stay in disjoint ranges (agents.training.scores)
+MAX_ENVS = 1024
+MAX_EPISODES = 10_000
+#: env arguments that are paths, read relative to the config's folder
+PATH_ARGUMENTS = ("map", "initial_poses")
 PPO_DEFAULTS = {
     "policy": "MultiInputPolicy",
     "learning_rate": 3e-4,
@@ -73,12 +104,12 @@ _PPO_RULES = {
 }
 
 
-def _block(doc: dict, name: str, path: Path) -> dict:
+def _block(doc: dict, name: str, where: str) -> dict:
     value = doc.get(name)
     if value is None:
         return {}
     if not isinstance(value, dict):
-        raise ValueError(f"{path}: '{name}' must be a mapping of key: value, got {value!r}")
+        raise ValueError(f"{where}: '{name}' must be a mapping of key: value, got {value!r}")
     return dict(value)
 
 
@@ -95,9 +126,22 @@ def ppo_arguments() -> tuple[str, ...] | None:
 def _check_defaults(d: dict, where: str) -> None:
     if d["vec_env"] not in ("dummy", "subproc"):
         raise ValueError(f"{where}: vec_env must be dummy or subproc, got {d['vec_env']!r}")
-    for key in ("total_timesteps", "n_envs", "checkpoint_every"):
+    for key in ("total_timesteps", "n_envs", "checkpoint_every", "eval_every", "eval_episodes"):
         if not is_integer(d[key]) or d[key] < 1:
             raise ValueError(f"{where}: {key} must be a positive integer, got {d[key]!r}")
+    for key, most in (("n_envs", MAX_ENVS), ("eval_episodes", MAX_EPISODES)):
+        if d[key] > most:
+            raise ValueError(f"{where}: {key} must be at most {most}, got {d[key]!r}")
+    baselines = d["baselines"]
+    names = [n for n in POLICIES if n != "ppo"]
+    if not isinstance(baselines, list) or not all(isinstance(b, str) for b in baselines):
+        raise ValueError(f"{where}: baselines must be a list of strategy names, got {baselines!r}")
+    for b in baselines:
+        if b not in names:
+            raise ValueError(
+                f"{where}: baselines: unknown strategy '{b}'{did_you_mean(b, names)} "
+                f"(strategies: {', '.join(names)})"
+            )
     if not is_integer(d["seed"]) or d["seed"] < 0:
         raise ValueError(f"{where}: seed must be an integer >= 0, got {d['seed']!r}")
     device = d["device"]
@@ -180,30 +224,101 @@ def _check_rollout(ppo: dict, n_envs: int, where: str) -> None:
         )
 
 
-def load_config(path: str | Path) -> dict:
-    """The resolved config: defaults, then the file's blocks; unknown keys refused."""
+def load_config(path: str | Path, overrides: dict | None = None) -> dict:
+    """The resolved config of a YAML file: defaults, then the file's blocks, then the
+    ``--set`` ``overrides`` ({dotted key: value}); unknown keys refused, env paths read
+    relative to the file."""
     path = Path(path)
     doc = read_mapping(path)
+    where = f"{path} with --set" if overrides else str(path)
+    return _resolved(apply_overrides(doc, overrides or {}, _blocks()), where, path.parent)
+
+
+def config_for_map(map_arg: str, n_agents: int, overrides: dict | None = None) -> dict:
+    """The config of ``topo-train --map MAP --agents K``: :data:`DEFAULT_CONFIG` with
+    ``env.map`` (relative to the working folder) and ``env.n_agents`` set, then the
+    ``--set`` ``overrides``. Errors name the options."""
+    doc = read_mapping(DEFAULT_CONFIG)
+    env = dict(doc.get("env") or {})
+    env["map"], env["n_agents"] = map_arg, n_agents
+    doc["env"] = env
+    doc["description"] = f"MaskablePPO, {n_agents} agents on {Path(map_arg).stem} (--map)"
+    where = "--map/--agents/--set" if overrides else "--map/--agents"
+    return _resolved(apply_overrides(doc, overrides or {}, _blocks()), where, Path.cwd())
+
+
+def env_paths(env: dict, folder: Path) -> dict:
+    """``env`` with its relative paths (:data:`PATH_ARGUMENTS`) made absolute from
+    ``folder``; ``data:`` paths, absolute ones and bundled map names stay as given (a
+    file of a bundled map's name in ``folder`` wins over the bundled map)."""
+    out = dict(env)
+    for key in PATH_ARGUMENTS:
+        text = out.get(key)
+        if not isinstance(text, str) or text.startswith(data.PREFIX) or Path(text).is_absolute():
+            continue
+        candidate = folder / text
+        if key == "map" and not candidate.exists() and _is_name(text):
+            continue  # a bundled map's name (or a misspelt one: the env has a did-you-mean)
+        out[key] = str(candidate.resolve())
+    return out
+
+
+def _is_name(text: str) -> bool:
+    """Whether a map argument reads as a name: a bundled map's, or no folder and no map
+    or graph file suffix."""
+    suffix = Path(text).suffix.lower()
+    return text in bundled_names() or (
+        os.sep not in text and suffix not in (*GRAPH_SUFFIXES, *MAP_SUFFIXES)
+    )
+
+
+def env_kwargs(env: dict) -> dict:
+    """Keyword arguments for TopoPatrol-v0 from a checked ``env`` block: ``data:`` paths
+    read under the data root."""
+    out = dict(env)
+    for key in PATH_ARGUMENTS:
+        if isinstance(out.get(key), str):
+            out[key] = data.expand(out[key])
+    return out
+
+
+def _blocks() -> dict:
+    """The blocks ``--set`` may name and their keys (None: MaskablePPO's, unknown without
+    the train extra), False for a plain value."""
+    return {
+        "defaults": tuple(DEFAULTS),
+        "env": env_arguments(),
+        "ppo": ppo_arguments(),
+        "description": False,
+    }
+
+
+def _resolved(doc: dict, where: str, folder: Path) -> dict:
+    """The checked config of a mapping; ``where`` names its source in errors."""
     for key in doc:
         if key not in TOP_KEYS:
-            raise unknown_key(str(path), key, TOP_KEYS)
-    defaults = dict(DEFAULTS)
-    for key, value in _block(doc, "defaults", path).items():
+            raise unknown_key(where, key, TOP_KEYS)
+    defaults = {**DEFAULTS, "baselines": list(DEFAULTS["baselines"])}
+    for key, value in _block(doc, "defaults", where).items():
         if key not in DEFAULTS:
-            raise unknown_key(f"{path}: defaults", key, DEFAULTS)
+            raise unknown_key(f"{where}: defaults", key, DEFAULTS)
         defaults[key] = value
-    _check_defaults(defaults, f"{path}: defaults")
+    _check_defaults(defaults, f"{where}: defaults")
     ppo = dict(PPO_DEFAULTS)
-    ppo.update(_block(doc, "ppo", path))
-    _check_ppo(ppo, f"{path}: ppo")
-    _check_rollout(ppo, defaults["n_envs"], f"{path}: ppo")
+    ppo.update(_block(doc, "ppo", where))
+    _check_ppo(ppo, f"{where}: ppo")
+    _check_rollout(ppo, defaults["n_envs"], f"{where}: ppo")
     description = doc.get("description", "")
     if not isinstance(description, str):
-        raise ValueError(f"{path}: description must be text, got {description!r}")
+        raise ValueError(f"{where}: description must be text, got {description!r}")
+    env = _block(doc, "env", where)
+    for key in env:
+        if key not in env_arguments():
+            raise unknown_key(f"{where}: env", key, env_arguments())
     return {
         "description": description,
         "defaults": defaults,
-        "env": _block(doc, "env", path),
+        "env": env_paths(env, folder),
         "ppo": ppo,
     }
 

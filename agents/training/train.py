@@ -7,8 +7,12 @@ arguments of sb3-contrib's MaskablePPO; ``policy_kwargs.net_arch`` as a list or
 a dict, ``activation_fn`` by name); see :mod:`agents.training.config`. Every value
 is checked, and one env made, before the run folder is created.
 
-A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
-``tb/`` (TensorBoard logs) and ``model.zip``; ``--resume`` continues from
+The map is resolved once (a ROS YAML or image extracted once) and handed to every
+env. A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
+``tb/`` (TensorBoard logs), ``model.zip``, ``best_model.zip`` (the best of the
+evaluations on validation seeds, :mod:`agents.training.callbacks`) and the report
+(``README.md``, the model card, with the scores against the baselines:
+:mod:`agents.training.report`); ``--resume`` continues from
 model.zip or the newest checkpoint, whichever holds more steps, up to
 ``total_timesteps``, with the run's config (only ``RESUMABLE_CHANGES`` may
 differ). A model file that is not a readable SB3 zip (empty, cut short by a
@@ -34,6 +38,7 @@ import io
 import json
 import re
 import sys
+import time
 import zipfile
 from pathlib import Path
 
@@ -43,24 +48,37 @@ import yaml
 import topo_gym  # noqa: F401 - registers TopoPatrol-v0
 from topo_base.atomic import atomic_write_bytes, atomic_write_text, remove_stale_temporaries
 from topo_base.config import read_mapping
+from topo_gym.maps import MapSource, resolve
 
-from .config import load_config, policy_arguments
+from .callbacks import best_model_callback, episode_stats_callback, read_best
+from .config import DEFAULTS, env_kwargs, load_config, policy_arguments
+from .report import write_report
+from .scores import make_eval_env, training_seeds, validation_seeds
 
-__all__ = ["Interrupted", "newest_checkpoint", "resume_point", "saved_steps", "train"]
+__all__ = [
+    "Interrupted",
+    "newest_checkpoint",
+    "resume_point",
+    "saved_steps",
+    "train",
+    "train_config",
+]
 
 
-def _make_env(env_kwargs: dict, seed: int):
-    """A thunk making one monitored training env; training reads no visit log, so the env
-    keeps only the O(V) state its metrics need unless the config's env block says
-    otherwise."""
-    env_kwargs = {"keep_log": False, **env_kwargs}
+def _make_env(env: dict, seed: int, source: MapSource | None = None):
+    """A thunk making one monitored training env of a checked ``env`` block, on the
+    resolved map ``source`` if given; training reads no visit log, so the env keeps only
+    the O(V) state its metrics need unless the config's env block says otherwise."""
+    kwargs = {"keep_log": False, **env_kwargs(env)}
+    if source is not None:
+        kwargs["map"] = source
 
     def thunk():
         from stable_baselines3.common.monitor import Monitor
 
-        env = Monitor(gym.make("TopoPatrol-v0", **env_kwargs))
-        env.reset(seed=seed)
-        return env
+        made = Monitor(gym.make("TopoPatrol-v0", **kwargs))
+        made.reset(seed=seed)
+        return made
 
     return thunk
 
@@ -68,7 +86,14 @@ def _make_env(env_kwargs: dict, seed: int):
 # --- atomic saves -------------------------------------------------------------------
 
 #: the files topo-train writes: (folder inside the run folder, name pattern)
-_OUTPUTS = (("", r"model\.zip|config\.yaml"), ("checkpoints", r"model_\d+_steps\.zip"))
+_OUTPUTS = (
+    (
+        "",
+        r"model\.zip|config\.yaml|best_model\.zip|best_model\.json|README\.md|scores\.md"
+        r"|report\.json|graph\.png|team\.gif",
+    ),
+    ("checkpoints", r"model_\d+_steps\.zip"),
+)
 
 
 def _save_model(model, path: Path) -> None:
@@ -181,14 +206,24 @@ def resume_point(run_dir: Path, warn=None) -> Path | None:
 
 
 # defaults a resumed run may change; everything else must match the run's config.yaml
-RESUMABLE_CHANGES = ("total_timesteps", "progress_bar", "checkpoint_every", "device")
+RESUMABLE_CHANGES = (
+    "total_timesteps",
+    "progress_bar",
+    "checkpoint_every",
+    "device",
+    "eval_every",
+    "baselines",
+)
 
 
 def _changes(cfg: dict, saved: dict) -> list[str]:
-    """Dotted keys whose values differ between ``cfg`` and the run's ``saved`` config."""
+    """Dotted keys whose values differ between ``cfg`` and the run's ``saved`` config (a
+    default the saved config lacks, written by an older version, is its default)."""
     out = []
     for block in ("defaults", "env", "ppo"):
-        new, old = cfg.get(block) or {}, saved.get(block) or {}
+        new, old = cfg.get(block) or {}, dict(saved.get(block) or {})
+        if block == "defaults":
+            old = {**DEFAULTS, **old}
         for key in sorted(new.keys() | old.keys()):
             if block == "defaults" and key in RESUMABLE_CHANGES:
                 continue
@@ -201,8 +236,19 @@ def _warn(message: str) -> None:
     print(f"topo-train: warning: {message}", file=sys.stderr)
 
 
-def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
-    """Train as the config says; returns the path of the saved model."""
+def train(
+    config_path: Path, run_dir: Path, resume: bool = False, overrides: dict | None = None
+) -> Path:
+    """Train as the config file (with the ``--set`` ``overrides``) says; returns the path
+    of the saved model."""
+    cfg = load_config(config_path, overrides)
+    where = f"{config_path} with --set" if overrides else str(config_path)
+    return train_config(cfg, where, run_dir, resume)
+
+
+def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> Path:
+    """Train as the checked config ``cfg`` says (``where`` names its source in errors),
+    then write the run's report; returns the path of the saved model."""
     try:
         import torch
         from sb3_contrib import MaskablePPO
@@ -210,12 +256,12 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
     except ImportError as exc:
         raise ImportError(f"topo-train needs {exc.name}: pip install 'topopatrol[train]'") from exc
 
-    cfg = load_config(config_path)
     d = cfg["defaults"]
-    try:  # the env arguments are checked by making one env, before anything else
-        _make_env(cfg["env"], d["seed"])().close()
+    try:  # the map is resolved once; the env arguments checked by making one env
+        source = resolve(env_kwargs(cfg["env"]).get("map"))
+        _make_env(cfg["env"], training_seeds(d)[0], source)().close()
     except ValueError as exc:
-        raise ValueError(f"{config_path}: env: {exc}") from None
+        raise ValueError(f"{where}: env: {exc}") from None
     # a run is a model file, readable or not (config.yaml alone: a start cut short)
     held = _model_files(run_dir)
     if not resume and held:
@@ -235,7 +281,7 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
             changed = _changes(cfg, read_mapping(run_dir / "config.yaml"))
             if changed:
                 raise ValueError(
-                    f"--resume: {config_path} differs from {run_dir / 'config.yaml'} in "
+                    f"--resume: {where} differs from {run_dir / 'config.yaml'} in "
                     f"{'; '.join(changed)}; a resumed run may change only "
                     f"{', '.join(RESUMABLE_CHANGES)} (start another -o folder for the rest)"
                 )
@@ -248,20 +294,26 @@ def train(config_path: Path, run_dir: Path, resume: bool = False) -> Path:
                 "starting from 0 steps"
             )
     if d["device"].startswith("cuda") and not torch.cuda.is_available():
-        raise ValueError(f"{config_path}: defaults: device {d['device']}: no CUDA device here")
+        raise ValueError(f"{where}: defaults: device {d['device']}: no CUDA device here")
     torch.set_num_threads(1)
     vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
-    venv = vec_cls([_make_env(cfg["env"], d["seed"] + i) for i in range(d["n_envs"])])
+    venv = vec_cls([_make_env(cfg["env"], seed, source) for seed in training_seeds(d)])
     try:
-        return _learn(MaskablePPO, cfg, config_path, run_dir, venv, checkpoint)
+        model, session = _learn(MaskablePPO, cfg, where, run_dir, venv, source, checkpoint)
     finally:
         try:
             venv.close()
         except (OSError, EOFError):  # subprocess workers already gone (Ctrl-C reaches them too)
             pass
+    write_report(run_dir, cfg, source, session, read_best(run_dir / "best_model.json"))
+    return model
 
 
-def _learn(MaskablePPO, cfg: dict, config_path: Path, run_dir: Path, venv, checkpoint) -> Path:
+def _learn(
+    MaskablePPO, cfg: dict, where: str, run_dir: Path, venv, source: MapSource, checkpoint
+) -> tuple[Path, dict]:
+    """Train and save model.zip; returns its path and the session's {steps_from,
+    steps_to, wall_s}."""
     d = cfg["defaults"]
     if checkpoint is not None:
         try:
@@ -282,25 +334,36 @@ def _learn(MaskablePPO, cfg: dict, config_path: Path, run_dir: Path, venv, check
                 **policy_arguments(cfg["ppo"]),
             )
         except (TypeError, ValueError) as exc:  # what SB3 refuses (the policy, its kwargs)
-            raise ValueError(f"{config_path}: ppo: {exc}") from None
+            raise ValueError(f"{where}: ppo: {exc}") from None
+    # SB3 seeds the vector env with the model's seed (env i: seed + i) for its next reset:
+    # training starts from the training seeds instead, never from an evaluated one
+    venv.seed(training_seeds(d)[0])
     # the run folder is made only once the model exists: a bad config leaves nothing behind
     run_dir.mkdir(parents=True, exist_ok=True)
     _remove_stale_temporaries(run_dir)
     text = yaml.safe_dump(cfg, sort_keys=False)
     atomic_write_text(run_dir / "config.yaml", text)
-    remaining = d["total_timesteps"] - model.num_timesteps
+    start = model.num_timesteps
+    remaining = d["total_timesteps"] - start
     out = run_dir / "model.zip"
     if remaining <= 0:
         if checkpoint != out:  # never replace a newer model.zip with an older model
             _save_model(model, out)
-        return out
-    callback = _checkpoint_callback(
+        return out, {"steps_from": start, "steps_to": start, "wall_s": 0.0}
+    checkpoints = _checkpoint_callback(
         max(1, d["checkpoint_every"] // d["n_envs"]), run_dir / "checkpoints"
     )
+    eval_env = make_eval_env(cfg["env"], source)
+    callbacks = [
+        checkpoints,
+        episode_stats_callback(d["total_timesteps"]),
+        best_model_callback(eval_env, validation_seeds(d), d["eval_every"], run_dir, _save_model),
+    ]
+    t0 = time.perf_counter()
     try:
         model.learn(
             remaining,
-            callback=callback,
+            callback=callbacks,
             reset_num_timesteps=checkpoint is None,
             progress_bar=bool(d["progress_bar"]),
             tb_log_name="ppo",
@@ -309,7 +372,7 @@ def _learn(MaskablePPO, cfg: dict, config_path: Path, run_dir: Path, venv, check
         steps = model.num_timesteps
         kept = run_dir / "checkpoints" / f"model_{steps}_steps.zip"
         _save_model(model, kept)
-        untrained = steps - callback.trained_at
+        untrained = steps - checkpoints.trained_at
         note = (
             f" (the last {untrained}, collected since the last PPO update, are counted "
             "but not trained on)"
@@ -317,8 +380,11 @@ def _learn(MaskablePPO, cfg: dict, config_path: Path, run_dir: Path, venv, check
             else ""
         )
         raise Interrupted(f"interrupted at {steps} steps{note}; saved {kept}") from None
+    finally:
+        eval_env.close()
+    wall = time.perf_counter() - t0
     _save_model(model, out)
-    return out
+    return out, {"steps_from": start, "steps_to": model.num_timesteps, "wall_s": round(wall, 3)}
 
 
 class Interrupted(Exception):

@@ -104,7 +104,10 @@ def test_grid_rows_and_reports(tmp_path):
                 best = min(mu for mu, _ in stats.values())  # ties: both in bold
                 for p, (mu, ci) in stats.items():
                     text = f"{mu:.1f} ± {ci:.1f}"
-                    assert cells[p][i] == (f"**{text}**" if mu == best else text)
+                    text = f"**{text}**" if mu == best else text
+                    # † : some vertex was never visited in one of the cell's runs
+                    unseen = any(r["never_visited"] for r in rows if key(r)[:3] == (m, k, p))
+                    assert cells[p][i] == text + (" †" if unseen else "")
     # docs/baselines.md is made from such a folder
     from agents.evaluation.publish import main as publish
 
@@ -282,17 +285,15 @@ def test_suites_in_the_repo_load():
         doc = yaml.safe_load(path.read_text())
         suite = load_suite(path)
         assert suite["agents"] == doc["agents"] and suite["policies"] == doc["policies"]
-        # a map file beside the suite (a relative path from it) is found there, a data:
-        # path under the data root
+        # a map path is read relative to the suite (whether the file is there yet or
+        # not: an error then names it), a data: path under the data root
         beside = [
             data.data_root() / m[len("data:") :]
             if m.startswith("data:")
             else (path.parent / m).resolve()
             for m in doc["maps"]
         ]
-        assert suite["maps"] == [
-            str(b) if b.is_file() else m for b, m in zip(beside, doc["maps"], strict=True)
-        ]
+        assert suite["maps"] == [str(b) for b in beside]
         assert sum(m.startswith("data:") for m in doc["maps"]) == (
             7 if path.name == "patrolling_sim.yaml" else 0
         )

@@ -23,6 +23,8 @@ TINY = {
         "n_envs": 1,
         "checkpoint_every": 64,
         "progress_bar": False,
+        "eval_episodes": 1,  # the report: one episode per policy
+        "baselines": ["CR"],
     },
     "env": {"map": "lab", "n_agents": 2, "horizon": 60},
     "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1, "policy_kwargs": {"net_arch": [16]}},
@@ -127,9 +129,9 @@ def test_configs_in_the_repo_load():
     from pathlib import Path
 
     folder = Path(__file__).resolve().parents[2] / "configs" / "train"
-    paths = sorted(folder.glob("*.yaml"))
-    assert [p.name for p in paths] == ["office_2agents.yaml"]
-    for path in paths:
+    names = ("default.yaml", "office_2agents.yaml")  # the training configs
+    assert set(names) <= {p.name for p in folder.glob("*.yaml")}
+    for path in (folder / n for n in names):
         doc = yaml.safe_load(path.read_text())
         cfg = load_config(path)
         assert cfg["env"] == doc["env"] and cfg["description"] == doc["description"]

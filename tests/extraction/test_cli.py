@@ -20,6 +20,7 @@ from conftest import png_header_only
 
 from extraction import STAGES, cli, extract, load_graph, save_graph
 from extraction.bundled import bundled_graph
+from topo_base.cli import parse_set
 
 TOPO_EXTRACT = Path(sys.executable).with_name("topo-extract")
 # the summary names every stage with its time, in order, then the total
@@ -446,7 +447,7 @@ def test_output_into_a_directory_path_fails_cleanly(capfd, tmp_path, grid_map):
 
 # ---- --set -------------------------------------------------------------------------------------
 def test_parse_set_values():
-    got = cli._parse_set(
+    got = parse_set(
         [
             "min_distance=2",
             "spur_min_m=0.25",
@@ -476,7 +477,7 @@ def test_parse_set_values():
 @pytest.mark.parametrize("item", ["min_distance", "=2", "robot_loc=[1, 2", "keep={a"])
 def test_parse_set_rejects(item):
     with pytest.raises(ValueError, match="--set"):
-        cli._parse_set([item])
+        parse_set([item])
 
 
 def test_set_reaches_the_extractor(capfd, tmp_path, grid_map):
@@ -725,3 +726,16 @@ def test_a_bundled_map_by_name_is_extracted_as_the_plan_it_is(capfd, tmp_path):
     )
     assert code == 0, stderr
     assert load_graph(tmp_path / "r.graph").n_vertices != shipped.n_vertices
+
+
+# ---- map names -----------------------------------------------------------------------------
+def test_a_misspelt_bundled_name_gets_a_did_you_mean(capfd, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, stdout, stderr = run_main(capfd, ["offce", "-o", tmp_path / "x.graph"])
+    assert code == 2 and stdout == [] and len(stderr) == 1
+    assert "unknown map 'offce'; did you mean 'office'?" in stderr[0]
+    assert "campus, lab, office" in stderr[0]
+    # a path (a folder or a map file's suffix) is a missing file, not a name
+    code, _, stderr = run_main(capfd, ["maps/offce.yaml", "-o", tmp_path / "x.graph"])
+    assert code == 2 and "did you mean" not in stderr[0] and "offce.yaml" in stderr[0]
+    assert not (tmp_path / "x.graph").exists()

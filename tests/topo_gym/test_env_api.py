@@ -67,14 +67,20 @@ def line_graph(n: int = 3) -> object:
 
 
 def _check_both(env: gym.Env) -> None:
-    with warnings.catch_warnings():
-        # infinite Box bounds (idleness, travel time) are intended
-        warnings.filterwarnings("ignore", message=".*infinity.*")
-        warnings.filterwarnings("ignore", message=".*Box observation space maximum.*")
-        # the checker re-makes the env from its spec (move_base_arena warns again)
-        warnings.filterwarnings("ignore", message=f".*{REDERIVED}", category=UserWarning)
+    """Both checkers pass, and neither warns about the spaces' bounds."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         gym_check_env(env.unwrapped)
-        sb3_check_env(env, warn=False)
+        sb3_check_env(env, warn=True)
+    for w in caught:
+        text = str(w.message)
+        if REDERIVED in text:  # the checker re-makes the env (move_base_arena warns again)
+            continue
+        if "render_mode='human'" in text:  # the checker tries every mode; no display here
+            continue
+        # what the checkers say of infinite or odd bounds ("A Box observation space maximum
+        # ... is infinity", SB3's "observation space ... bounds")
+        assert not any(word in text for word in ("infinit", "Box", "space")), text
 
 
 @pytest.mark.parametrize("n_agents", TEAM_SIZES)
@@ -265,6 +271,65 @@ def test_infos_masks_and_truncation(n_agents):
     assert set(info) >= INFO_KEYS
 
 
+@pytest.mark.parametrize("observation", ["local", "global"])
+def test_observation_bounds_are_finite_and_the_same_on_every_map_and_team(observation):
+    """An SB3 model saved on one map and team loads on another: SB3 compares the spaces."""
+    from stable_baselines3.common.utils import check_for_correct_spaces
+
+    base = make("office", n_agents=1, observation=observation)
+    for box in base.observation_space.spaces.values():
+        assert np.isfinite(box.low).all() and np.isfinite(box.high).all()
+    assert base.observation_space["travel_time"].high.max() == 1.0
+    assert base.observation_space["agents_at"].high.max() == 1.0
+    assert base.observation_space["neighbor_idleness"].high.max() == env_module.IDLENESS_BOUND
+    for other in (make("office", n_agents=5, observation=observation), make("campus", n_agents=3)):
+        if observation == "local" or other.unwrapped.map_name == "office":
+            assert other.observation_space == base.observation_space
+            check_for_correct_spaces(other, base.observation_space, base.action_space)
+        else:  # only the size of every vertex's idleness differs between maps
+            ours, its = base.observation_space.spaces, other.observation_space.spaces
+            assert {k: v for k, v in ours.items() if k != "idleness"} == {
+                k: v for k, v in its.items() if k != "idleness"
+            }
+
+
+def test_agents_at_and_heading_are_fractions_of_the_team():
+    # a line 0 - 1 - 2 - 3; agent 0 at 0, agent 1 at 2, agent 2 at 1
+    env = TopoPatrolEnv(map=line_graph(4), n_agents=3, start=[0, 2, 1], horizon=100.0)
+    east, west = 2, 6
+    obs, info = env.reset(seed=0)
+    assert (info["agent"], info["vertex"]) == (0, 0)
+    assert obs["agents_at"][east] == pytest.approx(1 / 3)  # agent 2 stands at vertex 1
+    assert obs["agents_heading"][east] == 0.0
+    obs, _, _, _, info = env.step(east)  # agent 0 heads for 1; agent 1 (at 2) decides
+    assert (info["agent"], info["vertex"], info["time"]) == (1, 2, 0.0)
+    assert obs["agents_at"][west] == pytest.approx(1 / 3)  # agent 2, still at 1
+    assert obs["agents_heading"][west] == pytest.approx(1 / 3)  # agent 0, on its way to 1
+    assert obs["agents_at"][east] == 0.0
+
+
+def test_observed_idleness_is_clipped_to_its_bound():
+    """One agent shuttles 0 <-> 1 for 1000 s; vertex 2 is never visited again: its idleness
+    passes 100 x the total travel time (2 s) and the observations stop at the bound."""
+    env = TopoPatrolEnv(
+        map=line_graph(), n_agents=1, start=[1], horizon=1000.0, observation="global"
+    )
+    obs, info = env.reset(seed=0)
+    east, west = 2, 6
+    bound = env_module.IDLENESS_BOUND
+    seen = []
+    truncated = False
+    while not truncated:
+        at_middle = info["vertex"] == 1
+        if at_middle:
+            seen.append(float(obs["neighbor_idleness"][east]))
+        obs, _, _, truncated, info = env.step(west if at_middle else east)
+        assert obs in env.observation_space
+    assert max(seen) == bound and seen[-1] == bound and min(seen) < bound
+    assert obs["idleness"].max() == bound
+    assert info["iwi"] > bound * env.idleness_scale  # the info still says the truth
+
+
 def test_action_masks_returns_a_copy():
     env = make()
     _, info = env.reset(seed=0)
@@ -353,8 +418,8 @@ def test_render_a_graph_spread_over_a_huge_area_draws_at_the_output_size(tmp_pat
     env = make(g, render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
-    assert frame.shape == (540, 720, 3)
-    dark = np.argwhere(frame.min(axis=2) < 200)
+    assert frame.shape == (540 + 48, 720, 3)  # the map, then the footer
+    dark = np.argwhere(frame[:540].min(axis=2) < 200)
     assert (dark.min(axis=0)[:2] < 30).all() and (dark.max(axis=0)[:2] > [510, 690]).all()
 
 
@@ -383,7 +448,7 @@ def test_render_without_mode_returns_none():
 
 def test_metadata():
     modes = TopoPatrolEnv.metadata["render_modes"]
-    assert "rgb_array" in modes and "ansi" in modes
+    assert set(modes) == {"rgb_array", "ansi", "human"}
     assert TopoPatrolEnv.metadata["render_fps"] > 0
     assert make().metadata["render_modes"] == modes
 

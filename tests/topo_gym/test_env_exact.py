@@ -168,6 +168,7 @@ LINE1_METRICS = {
     "visits": 4,
     "avg_visits": 4 / 3,
     "cycles": 1,  # scored visits per vertex: 1, 2, 1
+    "never_visited": 0,
 }
 
 
@@ -263,6 +264,7 @@ LINE2_METRICS = {
     "visits": 12,
     "avg_visits": 4.0,
     "cycles": 2,  # scored visits per vertex 4, 6, 2
+    "never_visited": 0,
 }
 
 
@@ -330,6 +332,7 @@ CYCLE_METRICS = {
     "visits": 2,
     "avg_visits": 0.5,
     "cycles": 0,
+    "never_visited": 0,  # v1 and v2 were visited once (unscored), not never
 }
 
 

@@ -120,8 +120,9 @@ def test_record_video(tmp_path):
 
     clip = VideoFileClip(str(videos[0]))
     try:
-        # office is 800 x 500 px, drawn 720 px wide; a frame at reset and one per step
-        assert clip.size == [720, 450] and clip.fps == 8
+        # office is 800 x 500 px, drawn 720 px wide, above the 48 px footer (caption,
+        # legend, scale bar); a frame at reset and one per step
+        assert clip.size == [720, 450 + 48] and clip.fps == 8
         assert clip.reader.n_frames == steps + 1
     finally:
         clip.close()

@@ -28,7 +28,8 @@ def check(got, expected):
     assert set(got) == set(METRIC_NAMES)
     for name in METRIC_NAMES:
         assert got[name] == pytest.approx(expected[name], rel=1e-12, abs=1e-12), name
-    assert isinstance(got["visits"], int) and isinstance(got["cycles"], int)
+    for name in ("visits", "cycles", "never_visited"):
+        assert isinstance(got[name], int), name
 
 
 # ---- hand-made logs -------------------------------------------------------------------------
@@ -59,6 +60,7 @@ def test_log_a_no_warmup():
         "visits": 4,
         "avg_visits": 4 / 3,
         "cycles": 0,  # v2 has no scored visit
+        "never_visited": 1,  # v2: WI = the horizon, 0 in avg_idleness
     }
     check(compute_metrics(LOG_A, 3, 20, 0.5), expected)
     # warmup=0 is the default
@@ -87,6 +89,7 @@ def test_log_a_warmup_10_ticks():
         "visits": 2,
         "avg_visits": 2 / 3,
         "cycles": 0,
+        "never_visited": 1,  # the whole episode counts, not the window
     }
     check(compute_metrics(LOG_A, 3, 20, 0.5, 10), expected)
 
@@ -118,6 +121,7 @@ def test_log_b_no_warmup():
             "visits": 5,
             "avg_visits": 2.5,
             "cycles": 2,
+            "never_visited": 0,
         },
     )
 
@@ -146,6 +150,7 @@ def test_log_b_warmup_excludes_the_transient():
             "visits": 3,
             "avg_visits": 1.5,
             "cycles": 1,
+            "never_visited": 0,  # both were visited, if only before the warm-up ended
         },
     )
 
@@ -171,17 +176,34 @@ def test_first_visit_is_not_scored():
     # AGI = 79 / 20 = 3.95; WI = 10 (v0 at the horizon).
     check(
         compute_metrics([(0, 0, 0), (7, 1, 0)], 2, 10, 1.0),
-        {"agi": 3.95, "wi": 10.0} | ZERO_MONITOR,
+        {"agi": 3.95, "wi": 10.0, "never_visited": 0} | ZERO_MONITOR,
     )
 
 
 def test_empty_log_and_never_visited_vertices():
     # No visit at all: every idleness is t; AGI = (10^2 / 2) / 10 = 5; WI = 10.
-    check(compute_metrics([], 2, 10, 1.0), {"agi": 5.0, "wi": 10.0} | ZERO_MONITOR)
+    check(
+        compute_metrics([], 2, 10, 1.0),
+        {"agi": 5.0, "wi": 10.0, "never_visited": 2} | ZERO_MONITOR,
+    )
     check(
         compute_metrics(np.zeros((0, 3), dtype=np.int64), 4, 10, 0.25),
-        {"agi": 1.25, "wi": 2.5} | ZERO_MONITOR,
+        {"agi": 1.25, "wi": 2.5, "never_visited": 4} | ZERO_MONITOR,
     )
+
+
+def test_never_visited_hides_from_avg_idleness_not_from_agi():
+    # 3 vertices, horizon 100: "sweep" visits v0 and v1 every 10 ticks and never v2;
+    # "tour" visits all three, each every 30 ticks.  sweep's avg_idleness (mean of
+    # per-vertex intervals, v2 counting 0) is below tour's, its AGI is above: the
+    # never_visited count is what tells the two apart.
+    sweep = sorted([(t, 0, 0) for t in range(0, 100, 10)] + [(t, 1, 1) for t in range(5, 100, 10)])
+    tour = sorted((t, v, 0) for v in range(3) for t in range(10 * v, 100, 30))
+    ms, mt = compute_metrics(sweep, 3, 100, 1.0), compute_metrics(tour, 3, 100, 1.0)
+    assert ms["avg_idleness"] == pytest.approx(20 / 3)  # (10 + 10 + 0) / 3
+    assert mt["avg_idleness"] == pytest.approx(30.0)
+    assert ms["agi"] > mt["agi"] and ms["wi"] == 100.0
+    assert (ms["never_visited"], mt["never_visited"]) == (1, 0)
 
 
 def test_fractional_horizon():
@@ -189,7 +211,7 @@ def test_fractional_horizon():
     # AGI = 24.25 / (2 * 5.5); WI = 5.5.
     check(
         compute_metrics([(0, 0, 0), (4, 1, 0)], 2, 5.5, 1.0),
-        {"agi": 24.25 / 11, "wi": 5.5} | ZERO_MONITOR,
+        {"agi": 24.25 / 11, "wi": 5.5, "never_visited": 0} | ZERO_MONITOR,
     )
 
 
@@ -331,13 +353,15 @@ def brute_metrics(log, n, horizon_ticks, spt, warmup_ticks=0):
     out["visits"] = len(every)
     out["avg_visits"] = len(every) / n
     out["cycles"] = min(len(iv) for iv in intervals)
+    out["never_visited"] = n - len({v for _, v, _ in log})
     return out, collected
 
 
 def close(got, expected, what):
     for name in METRIC_NAMES:
         assert got[name] == pytest.approx(expected[name], rel=1e-9, abs=1e-9), f"{what}: {name}"
-    assert got["visits"] == expected["visits"] and got["cycles"] == expected["cycles"], what
+    for name in ("visits", "cycles", "never_visited"):
+        assert got[name] == expected[name], f"{what}: {name}"
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])

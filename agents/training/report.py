@@ -1,0 +1,250 @@
+"""The report of a training run, written into its folder when training ends: the model
+card ``README.md`` (config, steps, wall time, steps/s, the scores table, versions),
+``scores.md`` (the table alone), ``report.json`` (every episode's metrics, the
+training sessions), ``graph.png`` (the patrolled graph on its map) and ``team.gif``
+(the learned team patrolling, drawn with :mod:`topo_gym.demo`'s GIF writer).
+
+The model (``model.zip`` and, if kept, ``best_model.zip``) and the baselines (the
+config's ``defaults.baselines``, by default CR, SEBS and TSP) each play one episode
+from every report seed (:func:`agents.training.scores.report_seeds`, disjoint from the
+training and validation seeds), from the same start positions.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from pathlib import Path
+
+import cv2
+import numpy as np
+import yaml
+
+from agents.evaluation.report import mean_ci, provenance
+from agents.strategies import Policy, make_policy
+from extraction.render import overlay, write_png
+from topo_base.atomic import atomic_write_many
+from topo_gym.demo import write_gif
+from topo_gym.maps import MapSource
+
+from .scores import make_eval_env, report_seeds, score, training_seeds, validation_seeds
+
+#: the columns of the scores table: (metric, heading)
+COLUMNS = (("agi", "AGI (s)"), ("wi", "WI (s)"))
+#: frames of team.gif, its frames per second and its long side (px; frames drawn larger
+#: are scaled down: the GIF encodes several times faster)
+GIF_FRAMES, GIF_FPS, GIF_SIDE = 60, 8, 480
+#: the packages whose versions the model card lists
+CARD_PACKAGES = ("topopatrol", "torch", "stable-baselines3", "sb3-contrib", "gymnasium")
+
+__all__ = ["COLUMNS", "record_gif", "scores_table", "write_report"]
+
+
+def record_gif(path: Path, env, policy: Policy, seed: int, frames: int = GIF_FRAMES) -> dict:
+    """One episode of ``policy`` on ``env`` (made with ``render_mode="rgb_array"``) from
+    ``seed``, drawn every ``horizon / frames`` simulated seconds into the GIF ``path``;
+    returns the episode's metrics."""
+    horizon = env.unwrapped.horizon_ticks * env.unwrapped.seconds_per_tick
+    every = horizon / frames
+    obs, info = env.reset(seed=seed)
+    policy.reset(env, seed)
+    pictures, next_frame, truncated = [], 0.0, False
+    while not truncated:
+        if info["time"] >= next_frame and len(pictures) < frames:
+            pictures.append(env.render())
+            next_frame += every
+        obs, _, _, truncated, info = env.step(policy.act(obs, info))
+    pictures.append(env.render())
+    write_gif(path, [_fit(p, GIF_SIDE) for p in pictures], fps=GIF_FPS)
+    return dict(info["metrics"])
+
+
+def _fit(picture: np.ndarray, side: int) -> np.ndarray:
+    """``picture`` scaled down so that its long side is at most ``side`` pixels."""
+    h, w = picture.shape[:2]
+    if max(h, w) <= side:
+        return picture
+    f = side / max(h, w)
+    size = (max(1, round(w * f)), max(1, round(h * f)))
+    return cv2.resize(picture, size, interpolation=cv2.INTER_AREA)
+
+
+def scores_table(scores: dict[str, list[dict]]) -> str:
+    """A markdown table: one row per policy, mean and 95 % CI of each column's metric
+    over its episodes; the lowest mean of each column in bold."""
+    means = {
+        c: {p: mean_ci([r[c] for r in runs]) for p, runs in scores.items()} for c, _ in COLUMNS
+    }
+    best = {c: min(m[0] for m in means[c].values()) for c, _ in COLUMNS}
+    lines = [
+        "| policy | episodes | " + " | ".join(h for _, h in COLUMNS) + " |",
+        "|---|---:|" + "---:|" * len(COLUMNS),
+    ]
+    for p, runs in scores.items():
+        cells = []
+        for c, _ in COLUMNS:
+            mean, half = means[c][p]
+            text = f"{mean:.1f} ± {half:.1f}"
+            cells.append(f"**{text}**" if mean == best[c] else text)
+        lines.append(f"| {p} | {len(runs)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _sessions(run_dir: Path, session: dict) -> list[dict]:
+    """The training sessions so far: those of the previous report.json, then this one."""
+    try:
+        earlier = json.loads((run_dir / "report.json").read_text())["sessions"]
+        if not isinstance(earlier, list):
+            earlier = []
+    except (OSError, ValueError, KeyError, TypeError):
+        earlier = []
+    return [*earlier, session]
+
+
+def write_report(
+    run_dir: Path, cfg: dict, source: MapSource, session: dict, best: dict | None
+) -> Path:
+    """Score the run's models and the baselines, draw the graph and the team, and write
+    the report files into ``run_dir``; returns the path of README.md. ``session`` is
+    this training session's ``{steps_from, steps_to, wall_s}``; ``best`` the record of
+    best_model.json (or None)."""
+    d = cfg["defaults"]
+    seeds = report_seeds(d)
+    env = make_eval_env(cfg["env"], source)
+    horizon = env.horizon_ticks * env.seconds_per_tick
+    models = {"ppo (model.zip)": run_dir / "model.zip"}
+    # best_model.zip is scored unless it is the final model (saved at the same step)
+    if (run_dir / "best_model.zip").is_file() and not (
+        best is not None and best["steps"] == session["steps_to"]
+    ):
+        models["ppo (best_model.zip)"] = run_dir / "best_model.zip"
+    scores = {
+        name: score(env, make_policy("ppo", path=str(p)), seeds) for name, p in models.items()
+    }
+    for name in d["baselines"]:
+        scores[name] = score(env, make_policy(name), seeds)
+    env.close()
+    write_png(run_dir / "graph.png", overlay(source.classes, source.graph, draw_edges=True))
+    gif_env = make_eval_env(cfg["env"], source, render_mode="rgb_array")
+    learned = make_policy("ppo", path=str(models["ppo (model.zip)"]))
+    record_gif(run_dir / "team.gif", gif_env, learned, seeds[0])
+    gif_env.close()
+    sessions = _sessions(run_dir, session)
+    versions = provenance()
+    table = scores_table(scores)
+    record = {
+        "seeds": {
+            "training": training_seeds(d),
+            "validation": validation_seeds(d),
+            "report": seeds,
+        },
+        "scores": scores,
+        "best_model": best,
+        "sessions": sessions,
+        "provenance": versions,
+    }
+    card = _card(run_dir, cfg, source, horizon, table, sessions, best, versions)
+    atomic_write_many(
+        [
+            (run_dir / "README.md", card.encode()),
+            (run_dir / "scores.md", table.encode()),
+            (run_dir / "report.json", (json.dumps(record, indent=2) + "\n").encode()),
+        ]
+    )
+    return run_dir / "README.md"
+
+
+def _card(
+    run_dir: Path,
+    cfg: dict,
+    source: MapSource,
+    horizon: float,
+    table: str,
+    sessions: list[dict],
+    best: dict | None,
+    versions: dict,
+) -> str:
+    d, env = cfg["defaults"], cfg["env"]
+    g = source.graph
+    steps = sessions[-1]["steps_to"]
+    trained = sum(s["steps_to"] - s["steps_from"] for s in sessions)
+    wall = sum(s["wall_s"] for s in sessions)
+    rate = f"{trained / wall:.0f} steps/s" if wall > 0 else "n/a (no step trained)"
+    k = env.get("n_agents", 1)
+    seeds = report_seeds(d)
+    best_text = (
+        f"`best_model.zip`: mean AGI {best['agi']:.1f} s at {best['steps']} steps "
+        f"on the validation seeds {_span(validation_seeds(d))}"
+        + (" (the final model: `model.zip`'s row scores it)" if best["steps"] == steps else "")
+        if best
+        else "none kept"
+    )
+    packages = versions.get("packages", {})
+    version_rows = [f"| {p} | {packages.get(p, 'not installed')} |" for p in CARD_PACKAGES]
+    version_rows.append(f"| python | {platform.python_version()} |")
+    if versions.get("commit"):
+        version_rows.append(f"| commit | {versions['commit']} |")
+    config_text = yaml.safe_dump(cfg, sort_keys=False)
+    return "\n".join(
+        [
+            f"# {cfg['description'] or run_dir.name}",
+            "",
+            f"A MaskablePPO policy (sb3-contrib) shared by a team of {k} agents on "
+            f"`{source.name}` ({g.n_vertices} vertices, {g.n_edges} edges, "
+            f"{g.total_length_m():.1f} m of edges), trained with TopoPatrol's `topo-train`.",
+            "",
+            "## Training",
+            "",
+            "| | |",
+            "|---|---|",
+            f"| steps | {steps} (of {d['total_timesteps']}; {len(sessions)} session(s)) |",
+            f"| wall time | {wall:.1f} s of training |",
+            f"| speed | {rate} |",
+            f"| best model | {best_text} |",
+            f"| training seeds | {_span(training_seeds(d))} |",
+            "",
+            "## Scores",
+            "",
+            f"One episode of {horizon:g} s per policy from each of the report seeds "
+            f"{_span(seeds)} (disjoint from the training and validation seeds), the same "
+            "start positions for every policy; mean and 95 % confidence interval over "
+            "the episodes, lowest in bold (lower is better).",
+            "",
+            table,
+            "## Pictures",
+            "",
+            "The graph: `graph.png`; the learned team (`model.zip`, first report seed): "
+            "`team.gif`.",
+            "",
+            "![graph](graph.png)",
+            "",
+            "![team](team.gif)",
+            "",
+            "## Config",
+            "",
+            "`config.yaml` (train again with `topo-train config.yaml -o OTHER_FOLDER`):",
+            "",
+            "```yaml",
+            config_text.rstrip(),
+            "```",
+            "",
+            "## Versions",
+            "",
+            "| package | version |",
+            "|---|---|",
+            *version_rows,
+            "",
+            "## Use it",
+            "",
+            "```sh",
+            f"topo-eval --policies ppo:{run_dir}/model.zip CR --seeds 5 -o out/eval/{run_dir.name}",
+            f"python -m agents.enjoy --policy ppo:{run_dir}/model.zip -o out/enjoy/{run_dir.name}",
+            "```",
+            "",
+        ]
+    )
+
+
+def _span(seeds: list[int]) -> str:
+    """``a..b`` for consecutive seeds (``a`` for one)."""
+    return str(seeds[0]) if len(seeds) == 1 else f"{seeds[0]}..{seeds[-1]}"

@@ -1,0 +1,86 @@
+"""Scoring policies on a training run's env: the episodes of the evaluation callback
+(best_model.zip) and of the run's report, each on seeds disjoint from training's.
+
+Training envs reset from seeds ``seed + TRAINING_BASE + i`` (``i < n_envs``; later
+episodes draw their starts from the env's own generator); the evaluations that pick
+``best_model.zip`` use ``seed + VALIDATION_BASE + j`` and the report
+``seed + REPORT_BASE + j`` (``j < eval_episodes``), so a model is never picked, nor
+scored, on the episodes it trained on, nor scored on those it was picked on, and no
+training env is ever reset with one of topo-eval's seeds 0..N-1 (N < VALIDATION_BASE). The config keeps ``n_envs`` and
+``eval_episodes`` below the gaps (:data:`agents.training.config.MAX_ENVS`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from agents.strategies import Policy, run_episode
+from topo_gym.env import TopoPatrolEnv
+from topo_gym.maps import MapSource
+
+from .config import env_kwargs
+
+VALIDATION_BASE = 1_000_000
+REPORT_BASE = 2_000_000
+TRAINING_BASE = 3_000_000
+
+__all__ = [
+    "REPORT_BASE",
+    "TRAINING_BASE",
+    "VALIDATION_BASE",
+    "LiveModel",
+    "make_eval_env",
+    "mean_metrics",
+    "report_seeds",
+    "score",
+    "training_seeds",
+    "validation_seeds",
+]
+
+
+def training_seeds(defaults: dict) -> list[int]:
+    """The seeds the training envs reset from."""
+    return [defaults["seed"] + TRAINING_BASE + i for i in range(defaults["n_envs"])]
+
+
+def validation_seeds(defaults: dict) -> list[int]:
+    """The seeds of the evaluations that keep best_model.zip."""
+    return [defaults["seed"] + VALIDATION_BASE + j for j in range(defaults["eval_episodes"])]
+
+
+def report_seeds(defaults: dict) -> list[int]:
+    """The seeds of the report's episodes (every policy on the same ones)."""
+    return [defaults["seed"] + REPORT_BASE + j for j in range(defaults["eval_episodes"])]
+
+
+def make_eval_env(env: dict, source: MapSource, render_mode: str | None = None) -> TopoPatrolEnv:
+    """The env of a checked ``env`` block on the resolved map ``source``, without a visit
+    log (the metrics come from the simulator's counters)."""
+    kwargs = {**env_kwargs(env), "map": source, "keep_log": False, "render_mode": render_mode}
+    return TopoPatrolEnv(**kwargs)
+
+
+class LiveModel(Policy):
+    """A MaskablePPO model being trained, acting as a policy: deterministic masked
+    actions (what ``ppo:model.zip`` does once saved)."""
+
+    name = "ppo"
+    communicates = True
+
+    def __init__(self, model):
+        super().__init__()
+        self.model = model
+
+    def act(self, obs: dict, info: dict) -> int:
+        action, _ = self.model.predict(obs, action_masks=info["action_mask"], deterministic=True)
+        return int(action)
+
+
+def score(env: TopoPatrolEnv, policy: Policy, seeds: list[int]) -> list[dict]:
+    """The metrics of one episode of ``policy`` on ``env`` from each seed."""
+    return [dict(run_episode(env, policy, s)) for s in seeds]
+
+
+def mean_metrics(runs: list[dict], key: str) -> float:
+    """The mean of metric ``key`` over episodes."""
+    return float(np.mean([r[key] for r in runs]))

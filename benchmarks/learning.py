@@ -1,0 +1,173 @@
+"""The learning-formulation experiment: reward x discount variants of MaskablePPO.
+
+Each variant trains one shared policy with :class:`agents.training.semi_mdp.SemiMDPMaskablePPO`
+on one map and team for a fixed number of steps, once per training seed, then plays
+it deterministically from the evaluation seeds' start positions; CR is scored on the
+same seeds. Training envs are first reset with seeds from ``TRAIN_SEED_BASE`` up, so
+no training episode starts from an evaluated start (the evaluation seeds are 0..N-1,
+as topo-eval's). Writes a Markdown table (AGI mean +- 95 % CI over training seeds,
+each seed's AGI the mean over the evaluation seeds; ratio to CR; wall time per run)::
+
+    python benchmarks/learning.py -o docs/learning.md            # the recorded experiment
+    python benchmarks/learning.py --steps 3000 --seeds 1 --eval-seeds 2 -o /tmp/l.md  # smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from agents.evaluation.report import mean_ci  # noqa: E402
+from agents.strategies import make_policy, run_episode  # noqa: E402
+from topo_base.atomic import atomic_write_text  # noqa: E402
+from topo_gym.env import TopoPatrolEnv  # noqa: E402
+from topo_gym.maps import resolve  # noqa: E402
+
+#: the first training env of training seed s is reset with TRAIN_SEED_BASE + 100 s
+TRAIN_SEED_BASE = 10_000
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    reward: str
+    gamma: float  # per decision (used when gamma_per_s is None)
+    gamma_per_s: float | None
+
+
+VARIANTS = [
+    Variant("idleness, gamma 0.99 / decision", "idleness", 0.99, None),
+    Variant("visit, gamma 0.9 / decision", "visit", 0.9, None),
+    Variant("idleness, gamma 0.99 / s", "idleness", 0.99, 0.99),
+    Variant("idleness, gamma 0.995 / s", "idleness", 0.99, 0.995),
+    Variant("visit, gamma 0.99 / s", "visit", 0.99, 0.99),
+    Variant("visit, gamma 0.995 / s", "visit", 0.99, 0.995),
+]
+
+PPO = dict(
+    learning_rate=3e-4,
+    n_steps=512,
+    batch_size=256,
+    n_epochs=10,
+    ent_coef=0.01,
+    policy_kwargs={"net_arch": [64, 64]},
+)
+
+
+def agi_of_model(model, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
+    """Mean AGI of the deterministic masked policy over episodes from ``seeds``."""
+    env = TopoPatrolEnv(source, n_agents=n_agents, horizon=horizon, keep_log=False)
+    out = []
+    for seed in seeds:
+        obs, info = env.reset(seed=seed)
+        truncated = False
+        while not truncated:
+            action, _ = model.predict(obs, action_masks=info["action_mask"], deterministic=True)
+            obs, _, _, truncated, info = env.step(int(action))
+        out.append(info["metrics"]["agi"])
+    return float(np.mean(out))
+
+
+def agi_of_strategy(name: str, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
+    env = TopoPatrolEnv(source, n_agents=n_agents, horizon=horizon, keep_log=False)
+    return float(np.mean([run_episode(env, make_policy(name), s)["agi"] for s in seeds]))
+
+
+def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from agents.training.semi_mdp import SemiMDPMaskablePPO
+
+    def make(k: int):
+        def thunk():
+            env = TopoPatrolEnv(
+                source, n_agents=n_agents, horizon=horizon, reward=v.reward, keep_log=False
+            )
+            env.reset(seed=TRAIN_SEED_BASE + 100 * seed + k)
+            return env
+
+        return thunk
+
+    venv = DummyVecEnv([make(k) for k in range(n_envs)])
+    model = SemiMDPMaskablePPO(
+        "MultiInputPolicy",
+        venv,
+        gamma=v.gamma,
+        gamma_per_s=v.gamma_per_s,
+        seed=seed,
+        device="cpu",
+        verbose=0,
+        **PPO,
+    )
+    start = time.perf_counter()
+    model.learn(steps)
+    return model, time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--map", default="office")
+    ap.add_argument("--agents", type=int, default=2)
+    ap.add_argument("--horizon", type=float, default=1800.0)
+    ap.add_argument("--steps", type=int, default=100_000, help="per run (default 100000)")
+    ap.add_argument("--seeds", type=int, default=3, help="training seeds (default 3)")
+    ap.add_argument("--eval-seeds", type=int, default=10, help="evaluation seeds 0..N-1")
+    ap.add_argument("--envs", type=int, default=4, help="envs per run (default 4)")
+    ap.add_argument("--only", type=int, nargs="*", help="variant indices to run")
+    ap.add_argument("-o", "--output", type=Path, required=True)
+    args = ap.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+    source = resolve(args.map)
+    eval_seeds = list(range(args.eval_seeds))
+    cr = agi_of_strategy("CR", source, args.agents, args.horizon, eval_seeds)
+    rows = []
+    chosen = VARIANTS if not args.only else [VARIANTS[k] for k in args.only]
+    for v in chosen:
+        agis, walls = [], []
+        for seed in range(args.seeds):
+            model, wall = train_variant(
+                v, source, args.agents, args.horizon, args.steps, seed, args.envs
+            )
+            agis.append(agi_of_model(model, source, args.agents, args.horizon, eval_seeds))
+            walls.append(wall)
+            print(f"{v.name}, seed {seed}: AGI {agis[-1]:.1f} s, {wall:.0f} s", flush=True)
+        mean, half = mean_ci(agis)
+        rows.append((v, mean, half, agis, float(np.mean(walls))))
+    lines = [
+        "# The learning formulation",
+        "",
+        f"`python benchmarks/learning.py --map {args.map} --agents {args.agents} "
+        f"--steps {args.steps} --seeds {args.seeds} --eval-seeds {args.eval_seeds} "
+        f"--envs {args.envs}`: MaskablePPO ({', '.join(f'{k} {v}' for k, v in PPO.items())}) "
+        f"on `{args.map}`, {args.agents} agents, horizon {args.horizon:g} s, "
+        f"{args.steps} steps per run, {args.seeds} training seeds, each scored by its "
+        f"deterministic policy's mean AGI over evaluation seeds 0..{args.eval_seeds - 1} "
+        f"(training envs start from seeds >= {TRAIN_SEED_BASE}). CR on the same seeds: "
+        f"AGI {cr:.1f} s.",
+        "",
+        "| variant | AGI (s), mean +- 95 % CI | per seed | ratio to CR | wall per run (s) |",
+        "|---|---|---|---|---|",
+    ]
+    for v, mean, half, agis, wall in rows:
+        lines.append(
+            f"| {v.name} | {mean:.1f} +- {half:.1f} | {', '.join(f'{a:.1f}' for a in agis)} "
+            f"| {mean / cr:.2f} | {wall:.0f} |"
+        )
+    text = "\n".join(lines) + "\n"
+    atomic_write_text(args.output, text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
