@@ -3,9 +3,9 @@
 Each variant trains one shared policy with :class:`agents.training.semi_mdp.SemiMDPMaskablePPO`
 on one map and team for a fixed number of steps, once per training seed, then plays
 it deterministically from the evaluation seeds' start positions; CR is scored on the
-same seeds. Training envs are first reset with seeds from ``TRAIN_SEED_BASE`` up, so
-no training episode starts from an evaluated start (the evaluation seeds are 0..N-1,
-as topo-eval's). Writes a Markdown table (AGI mean +- 95 % CI over training seeds,
+same seeds. Training envs are reset with topo-train's training seeds
+(:func:`agents.training.scores.training_seeds`, from 3,000,000 up), so no training
+episode starts from an evaluated start (the evaluation seeds are 0..N-1, as topo-eval's). Writes a Markdown table (AGI mean +- 95 % CI over training seeds,
 each seed's AGI the mean over the evaluation seeds; ratio to CR; wall time per run)::
 
     python benchmarks/learning.py -o docs/learning.md            # the recorded experiment
@@ -15,6 +15,7 @@ each seed's AGI the mean over the evaluation seeds; ratio to CR; wall time per r
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -30,9 +31,6 @@ from agents.strategies import make_policy, run_episode  # noqa: E402
 from topo_base.atomic import atomic_write_text  # noqa: E402
 from topo_gym.env import TopoPatrolEnv  # noqa: E402
 from topo_gym.maps import resolve  # noqa: E402
-
-#: the first training env of training seed s is reset with TRAIN_SEED_BASE + 100 s
-TRAIN_SEED_BASE = 10_000
 
 
 @dataclass(frozen=True)
@@ -84,19 +82,16 @@ def agi_of_strategy(name: str, source, n_agents: int, horizon: float, seeds: lis
 def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
+    from agents.training.scores import training_seeds
     from agents.training.semi_mdp import SemiMDPMaskablePPO
 
-    def make(k: int):
-        def thunk():
-            env = TopoPatrolEnv(
-                source, n_agents=n_agents, horizon=horizon, reward=v.reward, keep_log=False
-            )
-            env.reset(seed=TRAIN_SEED_BASE + 100 * seed + k)
-            return env
+    def make():
+        return TopoPatrolEnv(
+            source, n_agents=n_agents, horizon=horizon, reward=v.reward, keep_log=False
+        )
 
-        return thunk
-
-    venv = DummyVecEnv([make(k) for k in range(n_envs)])
+    seeds = training_seeds({"seed": 100 * seed, "n_envs": n_envs})
+    venv = DummyVecEnv([make] * n_envs)
     model = SemiMDPMaskablePPO(
         "MultiInputPolicy",
         venv,
@@ -107,6 +102,7 @@ def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
         verbose=0,
         **PPO,
     )
+    venv.seed(seeds[0])  # after SB3's own seeding (env k: seed + k): the training seeds
     start = time.perf_counter()
     model.learn(steps)
     return model, time.perf_counter() - start
@@ -129,6 +125,7 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(1)
     source = resolve(args.map)
     eval_seeds = list(range(args.eval_seeds))
+    load_start = os.getloadavg()[0]
     cr = agi_of_strategy("CR", source, args.agents, args.horizon, eval_seeds)
     rows = []
     chosen = VARIANTS if not args.only else [VARIANTS[k] for k in args.only]
@@ -152,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         f"on `{args.map}`, {args.agents} agents, horizon {args.horizon:g} s, "
         f"{args.steps} steps per run, {args.seeds} training seeds, each scored by its "
         f"deterministic policy's mean AGI over evaluation seeds 0..{args.eval_seeds - 1} "
-        f"(training envs start from seeds >= {TRAIN_SEED_BASE}). CR on the same seeds: "
+        f"(training envs reset from seeds >= 3,000,000). CR on the same seeds: "
         f"AGI {cr:.1f} s.",
         "",
         "| variant | AGI (s), mean +- 95 % CI | per seed | ratio to CR | wall per run (s) |",
@@ -163,6 +160,14 @@ def main(argv: list[str] | None = None) -> int:
             f"| {v.name} | {mean:.1f} +- {half:.1f} | {', '.join(f'{a:.1f}' for a in agis)} "
             f"| {mean / cr:.2f} | {wall:.0f} |"
         )
+    best = min(rows, key=lambda r: r[1])
+    lines += [
+        "",
+        f"Lowest mean AGI: **{best[0].name}** ({best[1]:.1f} s, {best[1] / cr:.2f} x CR). "
+        f"Wall times are of one training process (one thread) on a 2-core machine; the "
+        f"1-minute load average was {load_start:.1f} when the runs started and "
+        f"{os.getloadavg()[0]:.1f} when they ended.",
+    ]
     text = "\n".join(lines) + "\n"
     atomic_write_text(args.output, text)
     print(text)

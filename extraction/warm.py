@@ -4,13 +4,12 @@ numba compiles a kernel the first time it is called and caches the machine code 
 ``__pycache__`` beside the source (``cache=True``), so only a fresh checkout's first
 extraction pays for compilation (seconds, against a fraction of a second later).
 :func:`warm` runs the whole pipeline on a tiny drawn map so that the cost is paid at
-set-up (``make`` runs ``python -m extraction.warm``) and not inside a timed
+set-up (``make`` runs ``python -m topo_gym.warm``, which calls it) and not inside a timed
 extraction; :func:`compiled_kernels` says which kernels this process compiled.
 """
 
 from __future__ import annotations
 
-import sys
 import time
 
 import numpy as np
@@ -45,16 +44,3 @@ def warm() -> tuple[float, list[str]]:
     extract(_tiny_map(), "plan", resolution=0.05)
     extract(_tiny_map(), resolution=0.05)
     return time.perf_counter() - start, compiled_kernels()
-
-
-def main() -> int:
-    seconds, compiled = warm()
-    if compiled:
-        print(f"compiled the extraction kernels in {seconds:.1f} s (cached for later runs)")
-    else:
-        print(f"extraction kernels loaded from numba's cache ({seconds:.2f} s)")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -24,6 +24,9 @@ MAY_IMPORT = {
 MAX_LINES = 450
 #: modules whose functions may import project modules lazily: the CLIs' entry points
 ENTRY_MODULES = re.compile(r"(^|\.)(cli|__main__|demo)$")
+#: project modules that need an optional extra (torch, sb3) at import: imported where
+#: they are used, so that what does not train needs no train extra
+NEEDS_AN_EXTRA = {"agents.training.semi_mdp"}
 
 
 def modules() -> dict[str, Path]:
@@ -123,7 +126,7 @@ def test_project_modules_are_imported_at_the_top(graph):
         f"{m}:{line} imports {target} inside a function"
         for m, found in edges.items()
         for target, line, top in found
-        if not top and not ENTRY_MODULES.search(m)
+        if not top and not ENTRY_MODULES.search(m) and target not in NEEDS_AN_EXTRA
     ]
     assert lazy == []
 

@@ -88,6 +88,10 @@ class Parser(argparse.ArgumentParser):
         raise ValueError(message)
 
 
+#: numbers YAML 1.1 leaves as strings: "1e-3", "2E5" (no dot); not "nan" or "inf"
+_EXPONENT_NUMBER = re.compile(r"[-+]?(\d[\d_]*\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 def parse_set(items: list[str], option: str = "--set") -> dict:
     """``KEY=VALUE`` items as {key: value}, each value read as YAML (a number, list, bool,
     mapping or string; ``1e-3`` is a number); ValueError naming the item otherwise."""
@@ -103,11 +107,8 @@ def parse_set(items: list[str], option: str = "--set") -> dict:
             raise ValueError(
                 f"{option} {shown!r}: value is not a number, list, bool or string"
             ) from None
-        if isinstance(parsed, str):
-            try:  # YAML 1.1 reads "1e1" as a string; a number is meant
-                parsed = float(parsed)
-            except ValueError:
-                pass
+        if isinstance(parsed, str) and _EXPONENT_NUMBER.fullmatch(parsed.strip()):
+            parsed = float(parsed)  # YAML 1.1 reads "1e1" as a string; a number is meant
         out[key.strip()] = parsed
     return out
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import operator
 import os
 from pathlib import Path
 from typing import Any
@@ -16,7 +15,7 @@ from gymnasium import spaces
 from extraction.graph import DIRECTIONS, TopoGraph
 from topo_base.config import did_you_mean, finite_number, is_integer, unknown_key
 
-from .layout import N_SLOTS, Layout
+from .layout import ACTION_RULE, N_SLOTS, Layout, action_index
 from .maps import MapSource, resolve
 from .metrics import compute_metrics, metrics_from_sim
 from .render import EnvRendering
@@ -305,15 +304,9 @@ class TopoPatrolEnv(gym.Env):
             raise RuntimeError("TopoPatrol-v0: the episode is over; call reset()")
         agent = sim.current()
         v = sim.position[agent]
-        try:
-            if isinstance(action, (bool, np.bool_)):
-                raise TypeError
-            a = operator.index(action)
-        except TypeError:
-            raise ValueError(
-                f"action must be an integer direction index 0..7 (N NE E SE S SW W NW), "
-                f"got {action!r}"
-            ) from None
+        a = action_index(action)
+        if a is None:
+            raise ValueError(f"action must be {ACTION_RULE}, got {action!r}")
         if not (0 <= a < N_SLOTS) or not self._present_mask[v][a]:
             if self.illegal_action == "raise" or not (0 <= a < N_SLOTS):
                 legal = [DIRECTIONS[k] for k in range(N_SLOTS) if self._present_mask[v][k]]

@@ -7,6 +7,7 @@ never walks the graph.
 
 from __future__ import annotations
 
+import operator
 import warnings
 
 import numpy as np
@@ -15,6 +16,19 @@ from extraction.graph import DIRECTION_INDEX, DIRECTIONS, TopoGraph, bearing_ang
 from extraction.graph.model import nearest_free_octant
 
 N_SLOTS = len(DIRECTIONS)
+#: what an action must be, for error messages
+ACTION_RULE = "an integer direction index 0..7 (N NE E SE S SW W NW)"
+
+
+def action_index(action) -> int | None:
+    """``action`` as an int (numpy integers too), or None if it is no integer (a bool,
+    a float, a string). The range and legality are the caller's to check."""
+    if isinstance(action, (bool, np.bool_)):
+        return None
+    try:
+        return operator.index(action)
+    except TypeError:
+        return None
 
 
 class LayoutError(ValueError):

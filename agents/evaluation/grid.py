@@ -30,6 +30,7 @@ from typing import Protocol
 import numpy as np
 from tqdm import tqdm
 
+from agents.seeds import check_evaluation_seeds
 from agents.strategies import POLICIES, Policy, make_policy
 from extraction.bundled import MAPS_DIR, bundled_names
 from topo_base.config import is_integer
@@ -37,7 +38,15 @@ from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource, resolve
 
 from .report import write_reports
-from .store import CSV_COLUMNS, KEY_COLUMNS, ResultsWriter, key_of_row, load_finished
+from .store import (
+    CSV_COLUMNS,
+    KEY_COLUMNS,
+    ResultsWriter,
+    csv_curve,
+    csv_row,
+    key_of_row,
+    load_finished,
+)
 
 #: the grid's settings when neither the call nor the suite gives them (topo-eval's too)
 DEFAULTS = {"seeds": 3, "horizon": 1800.0, "warmup": 0.0, "speed": 1.0}
@@ -231,6 +240,7 @@ def evaluate(
     check_unique("agents", teams, "team size")
     check_unique("policies", policies, "policy")
     check_unique("seeds", seed_list, "seed")
+    check_evaluation_seeds(seed_list)
     if workers is not None and not (is_integer(workers) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     sources = validate(maps, teams, policies, speed, horizon, warmup)
@@ -255,8 +265,9 @@ def evaluate(
     bar = tqdm(total=len(todo), unit="run", file=sys.stderr, disable=not (progress and todo))
     try:
         with closing(backend.run(todo, sources)) as finished:
-            for row in finished:
-                curve = row.pop("curve")
+            for measured in finished:  # rounded once: a resumed grid reads the same numbers
+                curve = csv_curve(measured.pop("curve"))
+                row = csv_row(measured)
                 curves[key_of_row(row)] = curve
                 rows.append(row)
                 if writer is not None:

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from topo_base.atomic import atomic_write_text
+from topo_base.cli import Parser, run_main
 
 COORDINATED = ("SEBS", "CBLS", "DTAG", "MSP", "TSP")
 REACTIVE = ("RAND", "CR", "HCR", "HPCC")
@@ -148,25 +149,30 @@ def _read_results(folder: Path) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("folder", type=Path, help="an evaluation output folder (results.json)")
-    ap.add_argument("-o", "--output", type=Path, default=Path("docs/baselines.md"))
-    ap.add_argument("--command", default="make baselines", help="how the folder was made")
-    ap.add_argument("--compare", type=Path, help="a second folder (e.g. the extracted-graph suite)")
-    ap.add_argument(
+    p = Parser(prog="python -m agents.evaluation.publish", description=__doc__)
+    p.add_argument("folder", type=Path, help="an evaluation output folder (results.json)")
+    p.add_argument("-o", "--output", type=Path, default=Path("docs/baselines.md"))
+    p.add_argument("--command", default="make baselines", help="how the folder was made")
+    p.add_argument("--compare", type=Path, help="a second folder (e.g. the extracted-graph suite)")
+    p.add_argument(
         "--notes",
         type=Path,
         help="text appended after the tables (default: <output stem>-notes.md beside the "
         "output, if it exists)",
     )
-    args = ap.parse_args(argv)
-    try:
-        publish(args)
-    except (ValueError, OSError, KeyError) as exc:
-        what = f"missing field {exc}" if isinstance(exc, KeyError) else str(exc)
-        print(f"agents.evaluation.publish: error: {what}", file=sys.stderr)
-        return 2
-    return 0
+
+    def body() -> None:
+        args = p.parse_args(argv)
+        try:
+            publish(args)
+        except KeyError as exc:  # a results.json without a field publish reads
+            where = [args.folder / "results.json"]
+            if args.compare is not None:
+                where.append(args.compare / "results.json")
+            files = " or ".join(str(w) for w in where)
+            raise ValueError(f"missing field {exc} in {files}; rerun topo-eval there") from None
+
+    return run_main("agents.evaluation.publish", body)
 
 
 def notes_text(args: argparse.Namespace) -> str:

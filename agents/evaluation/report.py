@@ -4,6 +4,7 @@ vertex was never visited in one of its runs), plots (confidence whiskers clipped
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import platform
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from topo_base.atomic import atomic_write_text
+from topo_base.atomic import atomic_write_bytes, atomic_write_text
 from topo_gym.layout import Layout
 from topo_gym.maps import MapSource
 
@@ -181,6 +182,14 @@ def markdown(rows, maps, teams, policies, bounds, window) -> str:
     return "\n".join(lines) + "\n"
 
 
+def save_png(fig, path: Path, dpi: int = 90) -> None:
+    """The matplotlib figure ``fig`` as a PNG at ``path``, rendered in memory and written
+    atomically (a reader never sees a partial picture)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    atomic_write_bytes(path, buf.getvalue())
+
+
 def plots(out: Path, rows, curves, maps, teams, policies, horizon) -> None:
     """Per map: bar charts of AGI and WI by policy and team size; IGI over time curves."""
     import matplotlib
@@ -215,7 +224,7 @@ def plots(out: Path, rows, curves, maps, teams, policies, horizon) -> None:
             ax.set_title(f"{safe}: {metric.upper()}")
         axes[1].legend(fontsize=7, ncol=2)
         fig.tight_layout()
-        fig.savefig(out / f"{safe}-bars.png", dpi=90)
+        save_png(fig, out / f"{safe}-bars.png")
         plt.close(fig)
         fig, axes = plt.subplots(1, len(teams), figsize=(4 * len(teams), 3.5), squeeze=False)
         for ax, k in zip(axes[0], teams, strict=True):
@@ -231,7 +240,7 @@ def plots(out: Path, rows, curves, maps, teams, policies, horizon) -> None:
             ax.set_ylabel("IGI (s)")
         axes[0][-1].legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(out / f"{safe}-idleness.png", dpi=90)
+        save_png(fig, out / f"{safe}-idleness.png")
         plt.close(fig)
 
 

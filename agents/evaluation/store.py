@@ -51,6 +51,11 @@ def key_of_row(r: dict) -> tuple:
     return tuple(r[k] for k in KEY_COLUMNS)
 
 
+def csv_curve(curve: list) -> list[float]:
+    """An IGI curve as written to curves.jsonl: seconds to 0.01 s."""
+    return [round(float(x), SECONDS_DIGITS) for x in curve]
+
+
 def csv_row(row: dict) -> dict:
     """``row`` as written to results.csv: seconds to 0.01 s, ``avg_visits`` to 0.01,
     counts as integers, everything else (names, seed, settings) unchanged."""
@@ -246,10 +251,7 @@ class ResultsWriter:
     def write(self, row: dict, curve: list) -> None:
         """The curve first: a row in results.csv is a finished run with its curve; the row
         is written rounded (:func:`csv_row`)."""
-        record = {
-            "key": list(key_of_row(row)),
-            "igi": [round(float(x), SECONDS_DIGITS) for x in curve],
-        }
+        record = {"key": list(key_of_row(row)), "igi": csv_curve(curve)}
         self._curves.write(json.dumps(record, default=float) + "\n")
         self._curves.flush()
         self._writer.writerow(csv_row(row))

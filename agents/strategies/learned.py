@@ -36,12 +36,16 @@ class PPOPolicy(Policy):
         self.observation = "global" if "idleness" in spaces else "local"
 
     def check_env(self, env, where: str) -> None:
-        """ValueError unless ``env``'s observations have the keys, shapes and dtypes the
-        model was trained on (bounds may differ: ``agents_at`` is bounded by the team
-        size, and a model plays any team size)."""
+        """ValueError unless ``env``'s observations have the keys, shapes, dtypes and
+        bounds the model was trained on. The env's local observations are the same for
+        every map and team size, so a model plays any; a model saved with other bounds
+        (an older observation layout) is refused rather than fed values on another scale."""
 
         def layout(space) -> dict:
-            return {k: (s.shape, str(s.dtype)) for k, s in space.spaces.items()}
+            return {
+                k: (s.shape, str(s.dtype), float(s.low.min()), float(s.high.max()))
+                for k, s in space.spaces.items()
+            }
 
         ours, its = layout(env.observation_space), layout(self.model.observation_space)
         if ours != its:

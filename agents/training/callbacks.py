@@ -17,7 +17,7 @@ from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
-from topo_base.atomic import atomic_write_text
+from topo_base.atomic import atomic_write_many
 from topo_gym.env import TopoPatrolEnv
 
 from .scores import LiveModel, mean_metrics, score
@@ -91,12 +91,13 @@ def best_model_callback(
     seeds: list[int],
     every: int,
     folder: Path,
-    save: Callable[[object, Path], None],
+    serialise: Callable[[object, Path], bytes],
     say: Callable[[str], None] = _say,
 ):
     """A callback scoring the model on ``env`` from ``seeds`` every ``every`` steps and
-    when training ends; ``save(model, path)`` writes ``folder/best_model.zip`` when its
-    mean AGI is the lowest yet (``folder/best_model.json`` says which)."""
+    when training ends; when its mean AGI is the lowest yet, ``folder/best_model.zip``
+    (``serialise(model, path)``) and ``folder/best_model.json`` (which steps, what AGI) are
+    written together, atomically."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     record_path = folder / "best_model.json"
@@ -128,9 +129,13 @@ def best_model_callback(
             self.logger.record("eval/agi_mean", agi)
             line = f"evaluation at {steps} steps: mean AGI {agi:.1f} s on {len(seeds)} episodes"
             if self.best is None or agi < self.best["agi"]:
-                save(self.model, folder / "best_model.zip")
-                self.best = {"steps": steps, "agi": agi, "seeds": list(seeds)}
-                atomic_write_text(record_path, json.dumps(self.best, indent=2) + "\n")
+                best = {"steps": steps, "agi": agi, "seeds": list(seeds)}
+                record = (json.dumps(best, indent=2) + "\n").encode()
+                zip_path = folder / "best_model.zip"
+                atomic_write_many(
+                    [(zip_path, serialise(self.model, zip_path)), (record_path, record)]
+                )
+                self.best = best
                 line += ", the best yet: saved best_model.zip"
             else:
                 line += f" (best {self.best['agi']:.1f} s at {self.best['steps']} steps)"

@@ -2,7 +2,9 @@
 
 Blocks: ``defaults`` (seed, total_timesteps, n_envs, vec_env, checkpoint_every,
 device, progress_bar, eval_every, eval_episodes, baselines), ``env`` (keyword arguments of TopoPatrol-v0, checked by
-making the env) and ``ppo`` (keyword arguments of sb3-contrib's MaskablePPO).
+making the env) and ``ppo`` (keyword arguments of sb3-contrib's MaskablePPO, and
+``gamma_per_s``: a discount per simulated second that replaces the per-decision
+``gamma``, see :mod:`agents.training.semi_mdp`).
 YAML is never evaluated: ``policy_kwargs.activation_fn`` is a name from
 :data:`ACTIVATIONS`. The ``ppo`` values MaskablePPO would refuse only once training
 runs, or would train into NaN with, are checked here (:data:`_PPO_RULES`, and the
@@ -24,6 +26,7 @@ import os
 import re
 from pathlib import Path
 
+from agents.seeds import EVALUATION_SEEDS, VALIDATION_BASE
 from agents.strategies import POLICIES
 from extraction.bundled import bundled_names
 from topo_base import data
@@ -56,6 +59,7 @@ DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "train" / "de
 #: and report episodes stay in disjoint ranges (agents.training.scores)
 MAX_ENVS = 1024
 MAX_EPISODES = 10_000
+MAX_SEED = VALIDATION_BASE - EVALUATION_SEEDS
 #: env arguments that are paths, read relative to the config's folder
 PATH_ARGUMENTS = ("map", "initial_poses")
 PPO_DEFAULTS = {
@@ -90,6 +94,10 @@ _PPO_RULES = {
         ("a number >= 0", lambda v: finite_number(v) and v >= 0),
     ),
     "gamma": ("a number in (0, 1]", lambda v: finite_number(v) and 0 < v <= 1),
+    "gamma_per_s": (
+        "a number in (0, 1] (the discount per simulated second) or null",
+        lambda v: v is None or (finite_number(v) and 0 < v <= 1),
+    ),
     "gae_lambda": ("a number in [0, 1]", lambda v: finite_number(v) and 0 <= v <= 1),
     **dict.fromkeys(
         ("clip_range_vf", "target_kl"),
@@ -120,7 +128,8 @@ def ppo_arguments() -> tuple[str, ...] | None:
     except ImportError:
         return None
     names = inspect.signature(MaskablePPO.__init__).parameters
-    return tuple(n for n in names if n != "self" and n not in SET_BY_TRAIN)
+    own = tuple(n for n in names if n != "self" and n not in SET_BY_TRAIN)
+    return (*own, "gamma_per_s")  # SemiMDPMaskablePPO's (agents.training.semi_mdp)
 
 
 def _check_defaults(d: dict, where: str) -> None:
@@ -142,8 +151,11 @@ def _check_defaults(d: dict, where: str) -> None:
                 f"{where}: baselines: unknown strategy '{b}'{did_you_mean(b, names)} "
                 f"(strategies: {', '.join(names)})"
             )
-    if not is_integer(d["seed"]) or d["seed"] < 0:
-        raise ValueError(f"{where}: seed must be an integer >= 0, got {d['seed']!r}")
+    if not is_integer(d["seed"]) or not 0 <= d["seed"] < MAX_SEED:
+        raise ValueError(
+            f"{where}: seed must be an integer 0..{MAX_SEED - 1} (the training, validation "
+            f"and report seeds it starts stay apart: agents/seeds.py), got {d['seed']!r}"
+        )
     device = d["device"]
     if not isinstance(device, str) or not re.fullmatch(r"cpu|auto|cuda(:\d+)?|mps", device):
         raise ValueError(f"{where}: device must be cpu, cuda, cuda:N, mps or auto, got {device!r}")

@@ -2,7 +2,7 @@
 card ``README.md`` (config, steps, wall time, steps/s, the scores table, versions),
 ``scores.md`` (the table alone), ``report.json`` (every episode's metrics, the
 training sessions), ``graph.png`` (the patrolled graph on its map) and ``team.gif``
-(the learned team patrolling, drawn with :mod:`topo_gym.demo`'s GIF writer).
+(the learned team patrolling, recorded by :func:`topo_gym.demo.record_gif`).
 
 The model (``model.zip`` and, if kept, ``best_model.zip``) and the baselines (the
 config's ``defaults.baselines``, by default CR, SEBS and TSP) each play one episode
@@ -16,15 +16,13 @@ import json
 import platform
 from pathlib import Path
 
-import cv2
-import numpy as np
 import yaml
 
 from agents.evaluation.report import mean_ci, provenance
-from agents.strategies import Policy, make_policy
+from agents.strategies import make_policy
 from extraction.render import overlay, write_png
 from topo_base.atomic import atomic_write_many
-from topo_gym.demo import write_gif
+from topo_gym.demo import record_gif
 from topo_gym.maps import MapSource
 
 from .scores import make_eval_env, report_seeds, score, training_seeds, validation_seeds
@@ -37,36 +35,7 @@ GIF_FRAMES, GIF_FPS, GIF_SIDE = 60, 8, 480
 #: the packages whose versions the model card lists
 CARD_PACKAGES = ("topopatrol", "torch", "stable-baselines3", "sb3-contrib", "gymnasium")
 
-__all__ = ["COLUMNS", "record_gif", "scores_table", "write_report"]
-
-
-def record_gif(path: Path, env, policy: Policy, seed: int, frames: int = GIF_FRAMES) -> dict:
-    """One episode of ``policy`` on ``env`` (made with ``render_mode="rgb_array"``) from
-    ``seed``, drawn every ``horizon / frames`` simulated seconds into the GIF ``path``;
-    returns the episode's metrics."""
-    horizon = env.unwrapped.horizon_ticks * env.unwrapped.seconds_per_tick
-    every = horizon / frames
-    obs, info = env.reset(seed=seed)
-    policy.reset(env, seed)
-    pictures, next_frame, truncated = [], 0.0, False
-    while not truncated:
-        if info["time"] >= next_frame and len(pictures) < frames:
-            pictures.append(env.render())
-            next_frame += every
-        obs, _, _, truncated, info = env.step(policy.act(obs, info))
-    pictures.append(env.render())
-    write_gif(path, [_fit(p, GIF_SIDE) for p in pictures], fps=GIF_FPS)
-    return dict(info["metrics"])
-
-
-def _fit(picture: np.ndarray, side: int) -> np.ndarray:
-    """``picture`` scaled down so that its long side is at most ``side`` pixels."""
-    h, w = picture.shape[:2]
-    if max(h, w) <= side:
-        return picture
-    f = side / max(h, w)
-    size = (max(1, round(w * f)), max(1, round(h * f)))
-    return cv2.resize(picture, size, interpolation=cv2.INTER_AREA)
+__all__ = ["COLUMNS", "GIF_FPS", "GIF_FRAMES", "GIF_SIDE", "scores_table", "write_report"]
 
 
 def scores_table(scores: dict[str, list[dict]]) -> str:
@@ -127,7 +96,16 @@ def write_report(
     write_png(run_dir / "graph.png", overlay(source.classes, source.graph, draw_edges=True))
     gif_env = make_eval_env(cfg["env"], source, render_mode="rgb_array")
     learned = make_policy("ppo", path=str(models["ppo (model.zip)"]))
-    record_gif(run_dir / "team.gif", gif_env, learned, seeds[0])
+    record_gif(
+        run_dir / "team.gif",
+        gif_env,
+        seeds[0],
+        GIF_FRAMES,
+        act=learned.act,
+        on_reset=learned.reset,
+        fps=GIF_FPS,
+        side=GIF_SIDE,
+    )
     gif_env.close()
     sessions = _sessions(run_dir, session)
     versions = provenance()

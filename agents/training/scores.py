@@ -1,28 +1,19 @@
 """Scoring policies on a training run's env: the episodes of the evaluation callback
 (best_model.zip) and of the run's report, each on seeds disjoint from training's.
 
-Training envs reset from seeds ``seed + TRAINING_BASE + i`` (``i < n_envs``; later
-episodes draw their starts from the env's own generator); the evaluations that pick
-``best_model.zip`` use ``seed + VALIDATION_BASE + j`` and the report
-``seed + REPORT_BASE + j`` (``j < eval_episodes``), so a model is never picked, nor
-scored, on the episodes it trained on, nor scored on those it was picked on, and no
-training env is ever reset with one of topo-eval's seeds 0..N-1 (N < VALIDATION_BASE). The config keeps ``n_envs`` and
-``eval_episodes`` below the gaps (:data:`agents.training.config.MAX_ENVS`).
+The seeds of each kind of episode are in disjoint ranges: :mod:`agents.seeds`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from agents.seeds import REPORT_BASE, TRAINING_BASE, VALIDATION_BASE
 from agents.strategies import Policy, run_episode
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource
 
 from .config import env_kwargs
-
-VALIDATION_BASE = 1_000_000
-REPORT_BASE = 2_000_000
-TRAINING_BASE = 3_000_000
 
 __all__ = [
     "REPORT_BASE",

@@ -3,7 +3,9 @@
 The config is plain YAML (never evaluated): a ``defaults`` block (seed,
 total_timesteps, n_envs, vec_env, checkpoint_every, device, progress_bar), an
 ``env`` block (keyword arguments of TopoPatrol-v0) and a ``ppo`` block (keyword
-arguments of sb3-contrib's MaskablePPO; ``policy_kwargs.net_arch`` as a list or
+arguments of sb3-contrib's MaskablePPO, plus ``gamma_per_s``, the discount per simulated
+second that replaces the per-decision ``gamma``: :mod:`agents.training.semi_mdp`;
+``policy_kwargs.net_arch`` as a list or
 a dict, ``activation_fn`` by name); see :mod:`agents.training.config`. Every value
 is checked, and one env made, before the run folder is created.
 
@@ -96,16 +98,21 @@ _OUTPUTS = (
 )
 
 
-def _save_model(model, path: Path) -> None:
-    """Save an SB3 model atomically: serialised in memory, then written beside ``path``,
-    fsync'ed and renamed onto it (:mod:`topo_base.atomic`)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+def _model_bytes(model, path: Path) -> bytes:
+    """An SB3 model's zip, serialised in memory (errors name ``path``, its target)."""
     buffer = io.BytesIO()
     try:
         model.save(buffer)
     except OSError as exc:  # torch writing through a temporary file of its own, ...
         raise OSError(f"{path}: cannot write ({exc.strerror or exc})") from None
-    atomic_write_bytes(path, buffer.getvalue())
+    return buffer.getvalue()
+
+
+def _save_model(model, path: Path) -> None:
+    """Save an SB3 model atomically: serialised in memory, then written beside ``path``,
+    fsync'ed and renamed onto it (:mod:`topo_base.atomic`)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(path, _model_bytes(model, path))
 
 
 def _remove_stale_temporaries(run_dir: Path) -> None:
@@ -251,8 +258,9 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
     then write the run's report; returns the path of the saved model."""
     try:
         import torch
-        from sb3_contrib import MaskablePPO
         from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+        from .semi_mdp import SemiMDPMaskablePPO
     except ImportError as exc:
         raise ImportError(f"topo-train needs {exc.name}: pip install 'topopatrol[train]'") from exc
 
@@ -299,7 +307,7 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
     vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
     venv = vec_cls([_make_env(cfg["env"], seed, source) for seed in training_seeds(d)])
     try:
-        model, session = _learn(MaskablePPO, cfg, where, run_dir, venv, source, checkpoint)
+        model, session = _learn(SemiMDPMaskablePPO, cfg, where, run_dir, venv, source, checkpoint)
     finally:
         try:
             venv.close()
@@ -357,7 +365,7 @@ def _learn(
     callbacks = [
         checkpoints,
         episode_stats_callback(d["total_timesteps"]),
-        best_model_callback(eval_env, validation_seeds(d), d["eval_every"], run_dir, _save_model),
+        best_model_callback(eval_env, validation_seeds(d), d["eval_every"], run_dir, _model_bytes),
     ]
     t0 = time.perf_counter()
     try:

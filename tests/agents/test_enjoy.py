@@ -28,7 +28,8 @@ def test_a_strategy_plays_and_its_metrics_are_printed(tmp_path, capfd):
     record = json.loads((out / "lab-CR-metrics.json").read_text())
     assert f"AGI {record['agi']:.1f} s, WI {record['wi']:.1f} s" in line
     assert record["n_agents"] == 2 and record["horizon"] == 60 and record["seed"] == 0
-    assert 2 <= gif_frames(out / "lab-CR.gif") <= 9
+    # topo_gym.demo's recorder: exactly --frames frames, evenly spaced in simulated time
+    assert gif_frames(out / "lab-CR.gif") == 8
     # same seed, same episode
     assert main([*argv, "--frames", "8", "-o", str(tmp_path / "again")]) == 0
     again = json.loads((tmp_path / "again" / "lab-CR-metrics.json").read_text())
@@ -53,7 +54,7 @@ def test_a_model_plays_on_its_runs_map_and_team(tmp_path, capfd):
     assert main(["--policy", f"ppo:{run / 'model.zip'}", "--frames", "4", "-o", str(out)]) == 0
     line = capfd.readouterr().out.strip()
     assert line.startswith(f"lab, 3 agents, ppo:{run / 'model.zip'}, 40 s: AGI ")
-    assert gif_frames(out / "lab-ppo.gif") >= 2
+    assert gif_frames(out / "lab-ppo.gif") == 4
     # --map and --agents win over the run's
     assert (
         main(

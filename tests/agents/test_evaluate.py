@@ -16,6 +16,7 @@ from agents.evaluation import CSV_COLUMNS, mean_ci, t975
 from agents.evaluation import grid as grid_module
 from agents.evaluation.cli import main as eval_main
 from agents.evaluation.grid import CURVE_POINTS
+from agents.evaluation.store import csv_row
 from extraction.bundled import bundled_map
 from extraction.graph import TopoGraph
 from topo_base import data
@@ -337,7 +338,7 @@ def test_learned_policy_plugs_in(tmp_path):
     policies = [make_policy("ppo", path=str(path)), make_policy("RAND")]
     for row, policy in zip(rows, policies, strict=True):
         direct = run_episode(TopoPatrolEnv(map="lab", n_agents=2, horizon=120), policy, 0)
-        assert {k: row[k] for k in METRIC_NAMES} == direct
+        assert {k: row[k] for k in METRIC_NAMES} == csv_row(direct)
     with pytest.raises(ValueError, match="no such model"):
         evaluate(
             ["lab"], [2], [f"ppo:{tmp_path / 'missing.zip'}"], seeds=1, horizon=60, progress=False
@@ -393,7 +394,7 @@ def test_a_model_with_global_observations_is_evaluated_with_them(tmp_path):
         make_policy("ppo", path=str(path)),
         0,
     )
-    assert {k: rows[0][k] for k in METRIC_NAMES} == direct
+    assert {k: rows[0][k] for k in METRIC_NAMES} == csv_row(direct)
     # a model plays any team size (only the observations' shapes must fit)
     rows = evaluate(
         ["lab"], [1, 3], [f"ppo:{path}"], seeds=1, horizon=60, workers=1, progress=False
@@ -448,4 +449,4 @@ def test_each_map_is_resolved_once_per_evaluation(tmp_path, monkeypatch):
     monkeypatch.undo()
     row = next(r for r in rows if key(r) == (lab_yaml, 2, "CR", 1))
     direct = run_episode(TopoPatrolEnv(map=lab_yaml, n_agents=2, horizon=30), make_policy("CR"), 1)
-    assert {k: row[k] for k in METRIC_NAMES} == direct
+    assert {k: row[k] for k in METRIC_NAMES} == csv_row(direct)

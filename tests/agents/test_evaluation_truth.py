@@ -1,5 +1,6 @@
 """Numbers that tell the truth: results.csv rounding, the never-visited mark in the tables,
-whiskers clipped at 0, and the notes publish appends to docs/baselines.md."""
+whiskers clipped at 0, the notes publish appends to docs/baselines.md, and plots written
+atomically."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from agents.evaluation import report
 from agents.evaluation.publish import main as publish_main
 from agents.evaluation.publish import sanity
 from agents.evaluation.report import NEVER_VISITED_MARK, markdown, whiskers
@@ -128,3 +130,28 @@ def test_publish_refuses_a_missing_notes_file(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["never_visited"])
 def test_never_visited_is_a_csv_column(name):
     assert name in CSV_COLUMNS and CSV_COLUMNS.index(name) < CSV_COLUMNS.index("speed")
+
+
+def test_plots_are_rendered_in_memory_and_written_atomically(tmp_path, monkeypatch):
+    rows = [
+        {**row(p, s, agi), "n_agents": k}
+        for p, agi in (("CR", 80.0), ("RAND", 120.0))
+        for k in (1, 2)
+        for s in (0, 1)
+    ]
+    curves = {("m", k, p): np.linspace(10.0, 60.0, 5) for p in ("CR", "RAND") for k in (1, 2)}
+    written: dict = {}
+    real = report.atomic_write_bytes
+
+    def spy(path, data):
+        written[path] = data
+        real(path, data)
+
+    monkeypatch.setattr(report, "atomic_write_bytes", spy)
+    report.plots(tmp_path, rows, curves, ["m"], [1, 2], ["CR", "RAND"], 1800.0)
+    names = ["m-bars.png", "m-idleness.png"]
+    assert sorted(p.name for p in written) == names
+    for name in names:
+        data = (tmp_path / name).read_bytes()
+        assert data == written[tmp_path / name] and data.startswith(b"\x89PNG\r\n\x1a\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == names  # no temporary left

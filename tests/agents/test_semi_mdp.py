@@ -122,3 +122,31 @@ def test_learns_saves_and_loads_with_its_discount(tmp_path):
     loaded = SemiMDPMaskablePPO.load(tmp_path / "m.zip", env=venv)
     assert loaded.gamma_per_s == 0.99
     assert isinstance(loaded.rollout_buffer, TimeDiscountedDictRolloutBuffer)
+
+
+def test_topo_train_takes_gamma_per_s_from_the_config(tmp_path):
+    import yaml
+
+    from agents.strategies import make_policy
+    from agents.training.cli import main
+
+    config = tmp_path / "c.yaml"
+    config.write_text(
+        yaml.safe_dump(
+            {
+                "defaults": {
+                    "total_timesteps": 128,
+                    "n_envs": 2,
+                    "eval_every": 128,
+                    "eval_episodes": 1,
+                    "baselines": ["CR"],
+                },
+                "env": {"map": "office", "n_agents": 2, "horizon": 60},
+                "ppo": {"n_steps": 64, "batch_size": 64, "n_epochs": 1, "gamma_per_s": 0.98},
+            }
+        )
+    )
+    assert main([str(config), "-o", str(tmp_path / "run")]) == 0
+    model = make_policy("ppo", path=str(tmp_path / "run" / "model.zip")).model
+    assert model.gamma_per_s == 0.98
+    assert isinstance(model.rollout_buffer, TimeDiscountedDictRolloutBuffer)

@@ -69,3 +69,16 @@ def test_parse_set_reads_typed_values():
     }
     with pytest.raises(ValueError, match=r"^--set 'x': expected key=value$"):
         parse_set(["x"])
+
+
+def test_parse_set_keeps_words_that_float_would_read_as_numbers():
+    got = parse_set(["a=nan", "b=inf", "c=Infinity", "d=e5", "e=2E5", "f=.5e1", "g=-3e-2"])
+    assert got == {
+        "a": "nan",
+        "b": "inf",
+        "c": "Infinity",
+        "d": "e5",
+        "e": 2e5,
+        "f": 5.0,
+        "g": -0.03,
+    }

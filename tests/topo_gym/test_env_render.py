@@ -96,6 +96,81 @@ def test_gif_frames_put_the_agent_on_the_l_shaped_route(l_gif):
     assert chord[8] > 20 * 12
 
 
+def reference_record(env, seed, frames, player) -> tuple[list[np.ndarray], int]:
+    """The recorder written plainly: the whole last-visit table copied before every step;
+    (the pictures, the steps taken)."""
+    u = env.unwrapped
+    sim = u.sim
+    obs, info = env.reset(seed=seed)
+    player.reset(env, seed)
+    steps = 0
+    renderer = u.rendering.renderer()
+    times = np.arange(frames) * (u.horizon_ticks / frames)
+    pictures, truncated = [], False
+    while not truncated:
+        origin, last_visit = list(sim.position), np.array(sim.last_visit)
+        obs, _, _, truncated, info = env.step(player.act(obs, info))
+        steps += 1
+        while len(pictures) < frames and times[len(pictures)] < sim.tick:
+            t = float(times[len(pictures)])
+            pictures.append(
+                renderer.draw(t, last_visit, origin, sim.destination, sim.departed, sim.arrival)
+            )
+    return pictures, steps
+
+
+class SeededRandom:
+    """A random legal direction per decision, reseeded by ``on_reset``; counts its calls."""
+
+    def __init__(self):
+        self.rng = np.random.default_rng(12345)
+        self.resets: list[int] = []
+        self.decisions = 0
+
+    def reset(self, env, seed):
+        assert env.unwrapped.sim.tick == 0  # called after env.reset
+        self.resets.append(seed)
+        self.rng = np.random.default_rng(seed)
+
+    def act(self, obs, info):
+        self.decisions += 1
+        return int(self.rng.choice(np.flatnonzero(info["action_mask"])))
+
+
+def test_record_takes_an_act_function_and_draws_what_the_state_says():
+    """Three agents wandering at random on a bundled map: the recorder's frames (last
+    visits mirrored at the agents' vertices) equal the plain recording's pixel for pixel,
+    are exactly ``frames`` many, and the act function decides every step."""
+    env = gym.make("TopoPatrol-v0", map="lab", n_agents=3, horizon=90.0, render_mode="rgb_array")
+    player = SeededRandom()
+    frames, metrics = demo.record(env, 7, 30, act=player.act, on_reset=player.reset)
+    assert player.resets == [7] and metrics["visits"] > 0
+    expected, steps = reference_record(env, 7, 30, SeededRandom())
+    env.close()
+    assert player.decisions == steps > 30
+    assert len(frames) == len(expected) == 30
+    for k, (got, want) in enumerate(zip(frames, expected, strict=True)):
+        assert np.array_equal(got, want), f"frame {k} differs"
+    # frames change: the agents move and the idleness grows
+    assert not np.array_equal(frames[0], frames[-1])
+
+
+def test_record_rejects_no_frames():
+    env = l_env()
+    with pytest.raises(ValueError, match="frames must be an integer >= 1, got 0"):
+        demo.record(env, 0, 0)
+    env.close()
+
+
+def test_record_gif_scales_the_frames_down_to_a_long_side(tmp_path):
+    env = l_env()
+    metrics = demo.record_gif(tmp_path / "l.gif", env, 0, 4, fps=4, side=100)
+    assert metrics == demo.record(env, 0, 4)[1]
+    env.close()
+    gif = read_gif(tmp_path / "l.gif")
+    assert len(gif) == 4 and max(gif[0].shape[:2]) == 100
+
+
 def test_env_render_puts_an_agent_in_transit_on_its_route():
     env = l_env(horizon=20.0)
     env.reset(seed=0)

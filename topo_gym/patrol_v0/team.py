@@ -11,7 +11,6 @@ vertices (O(V) with ``observation="global"``, as the Gymnasium env's step).
 from __future__ import annotations
 
 import copy
-import operator
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,7 @@ from gymnasium import logger, spaces
 from extraction.graph import DIRECTIONS
 
 from ..env import RESET_OPTIONS, TopoPatrolEnv
-from ..layout import N_SLOTS, Layout
+from ..layout import ACTION_RULE, N_SLOTS, Layout, action_index
 from ..sim import PatrolSim
 
 NAME = "patrol_v0"
@@ -179,15 +178,9 @@ class PatrolTeam:
 
     def _check_action(self, name: str, action: Any, vertex: int) -> None:
         """The composed env's checks of ``action`` at ``vertex``, before anything moves."""
-        try:
-            if isinstance(action, (bool, np.bool_)):
-                raise TypeError
-            a = operator.index(action)
-        except TypeError:
-            raise ValueError(
-                f"{NAME}: the action of {name} must be an integer direction index 0..7 "
-                f"(N NE E SE S SW W NW), got {action!r}"
-            ) from None
+        a = action_index(action)
+        if a is None:
+            raise ValueError(f"{NAME}: the action of {name} must be {ACTION_RULE}, got {action!r}")
         mask = self.gym_env.layout.mask[vertex]
         if 0 <= a < N_SLOTS and (mask[a] or self.gym_env.illegal_action == "nearest"):
             return
