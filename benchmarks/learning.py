@@ -46,6 +46,8 @@ VARIANTS = [
     Variant("visit, gamma 0.9 / decision", "visit", 0.9, None),
     Variant("idleness, gamma 0.99 / s", "idleness", 0.99, 0.99),
     Variant("idleness, gamma 0.995 / s", "idleness", 0.99, 0.995),
+    Variant("visit, gamma 0.97 / s", "visit", 0.99, 0.97),
+    Variant("visit, gamma 0.98 / s", "visit", 0.99, 0.98),
     Variant("visit, gamma 0.99 / s", "visit", 0.99, 0.99),
     Variant("visit, gamma 0.995 / s", "visit", 0.99, 0.995),
 ]

@@ -15,6 +15,7 @@ import gymnasium as gym
 
 from .env import TopoPatrolEnv
 from .metrics import METRIC_NAMES
+from .mixture import PatrolMixture
 
 
 def truncation_metrics(env: TopoPatrolEnv) -> dict[str, float]:
@@ -30,13 +31,19 @@ class TruncationMetrics(gym.Wrapper, gym.utils.RecordConstructorArgs):
     has none, e.g. a ``TimeLimit`` cut; every other step passes unchanged."""
 
     def __init__(self, env: gym.Env):
-        if not isinstance(env.unwrapped, TopoPatrolEnv):
-            raise ValueError(f"TruncationMetrics: wraps a TopoPatrol-v0 env, got {env.unwrapped!r}")
+        if not isinstance(env.unwrapped, (TopoPatrolEnv, PatrolMixture)):
+            raise ValueError(
+                f"TruncationMetrics: wraps a TopoPatrol-v0 or TopoPatrolMix-v0 env, "
+                f"got {env.unwrapped!r}"
+            )
         gym.utils.RecordConstructorArgs.__init__(self)
         gym.Wrapper.__init__(self, env)
 
     def step(self, action: Any):
         obs, reward, terminated, truncated, info = self.env.step(action)
         if truncated and "metrics" not in info:
-            info = {**info, "metrics": truncation_metrics(self.env.unwrapped)}
+            inner = self.env.unwrapped
+            if isinstance(inner, PatrolMixture):  # the env of the pair in play
+                inner = inner.current
+            info = {**info, "metrics": truncation_metrics(inner)}
         return obs, reward, terminated, truncated, info

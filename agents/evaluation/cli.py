@@ -148,8 +148,9 @@ def relative_to(m: str, folder: Path) -> str:
 
 def runs_grid(policies: list[str]) -> dict:
     """The maps and team sizes of the runs whose ``ppo:RUN/model.zip`` models are in
-    ``policies``, read from each run's config.yaml (``env.map``, ``env.n_agents``; the
-    env's defaults where it gives none), in order, each once; {} without such a run."""
+    ``policies``, read from each run's config.yaml (``env.map``, ``env.n_agents``, each a
+    value or a list; the env's defaults where it gives none), in order, each once; {}
+    without such a run."""
     grid: dict = {"maps": [], "agents": []}
     for p in policies:
         config = Path(p[4:]).parent / "config.yaml" if p.startswith("ppo:") else None
@@ -159,12 +160,19 @@ def runs_grid(policies: list[str]) -> dict:
         if not isinstance(env, dict):
             raise ValueError(f"{config}: 'env' must be a mapping of key: value, got {env!r}")
         m, k = env.get("map", DEFAULT_MAP), env.get("n_agents", 1)
-        if not isinstance(m, str) or not (is_integer(k) and k > 0):
-            raise ValueError(f"{config}: env: map must be a name or path and n_agents >= 1")
-        m = relative_to(m, config.parent)
-        for key, value in (("maps", m), ("agents", int(k))):
-            if value not in grid[key]:
-                grid[key].append(value)
+        maps, sizes = (m if isinstance(m, list) else [m]), (k if isinstance(k, list) else [k])
+        if not all(isinstance(v, str) for v in maps) or not all(
+            is_integer(v) and v > 0 for v in sizes
+        ):
+            raise ValueError(
+                f"{config}: env: map must be a name or path (or a list of them) and "
+                "n_agents >= 1 (or a list of team sizes)"
+            )
+        for key, values in (
+            ("maps", [relative_to(v, config.parent) for v in maps]),
+            ("agents", [int(v) for v in sizes]),
+        ):
+            grid[key] += [v for v in values if v not in grid[key]]
     return grid if grid["maps"] else {}
 
 

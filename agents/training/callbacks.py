@@ -4,9 +4,10 @@ TensorBoard) and the evaluation that keeps ``best_model.zip``.
 Both are built by factories (stable-baselines3 is imported when one is made: it is the
 ``train`` extra). The evaluation scores the model being trained, deterministic and
 masked, on the validation seeds (:func:`agents.training.scores.validation_seeds`,
-disjoint from training's) every ``eval_every`` steps and once more when training ends;
-a lower mean AGI than the best so far saves ``best_model.zip`` and
-``best_model.json`` (its steps, AGI and seeds), which a resumed run starts from.
+disjoint from training's) on every (map, team size) pair of the run, every
+``eval_every`` steps and once more when training ends; a lower mean AGI (over every
+pair's episodes) than the best so far saves ``best_model.zip`` and ``best_model.json``
+(its steps, AGI and seeds, and each pair's AGI), which a resumed run starts from.
 """
 
 from __future__ import annotations
@@ -87,20 +88,22 @@ def read_best(path: Path) -> dict | None:
 
 
 def best_model_callback(
-    env: TopoPatrolEnv,
+    env: TopoPatrolEnv | list[TopoPatrolEnv],
     seeds: list[int],
     every: int,
     folder: Path,
     serialise: Callable[[object, Path], bytes],
     say: Callable[[str], None] = _say,
 ):
-    """A callback scoring the model on ``env`` from ``seeds`` every ``every`` steps and
-    when training ends; when its mean AGI is the lowest yet, ``folder/best_model.zip``
+    """A callback scoring the model on ``env`` (or on each env of a list: one per (map,
+    team size) pair) from ``seeds`` every ``every`` steps and when training ends; its
+    score is the mean AGI over every episode of every env. When it is the lowest yet, ``folder/best_model.zip``
     (``serialise(model, path)``) and ``folder/best_model.json`` (which steps, what AGI) are
     written together, atomically."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     record_path = folder / "best_model.json"
+    envs = env if isinstance(env, list) else [env]
 
     class BestModel(BaseCallback):
         def __init__(self):
@@ -124,12 +127,24 @@ def best_model_callback(
 
         def _evaluate(self) -> None:
             steps = self.model.num_timesteps
-            agi = mean_metrics(score(env, LiveModel(self.model), seeds), "agi")
+            policy = LiveModel(self.model)
+            pairs = [mean_metrics(score(e, policy, seeds), "agi") for e in envs]
+            agi = sum(pairs) / len(pairs)  # as many episodes of each pair
             self.scored_at = steps
             self.logger.record("eval/agi_mean", agi)
-            line = f"evaluation at {steps} steps: mean AGI {agi:.1f} s on {len(seeds)} episodes"
+            line = (
+                f"evaluation at {steps} steps: mean AGI {agi:.1f} s on "
+                f"{len(seeds) * len(envs)} episodes"
+            )
+            if len(envs) > 1:
+                line += f" ({len(envs)} map x team pairs)"
             if self.best is None or agi < self.best["agi"]:
                 best = {"steps": steps, "agi": agi, "seeds": list(seeds)}
+                if len(envs) > 1:
+                    best["pairs"] = [
+                        {"map": e.map_name, "n_agents": e.n_agents, "agi": a}
+                        for e, a in zip(envs, pairs, strict=True)
+                    ]
                 record = (json.dumps(best, indent=2) + "\n").encode()
                 zip_path = folder / "best_model.zip"
                 atomic_write_many(

@@ -2,6 +2,7 @@
 
     topo-train CONFIG.yaml [-o RUN_DIR] [--resume] [--steps N] [--set KEY=VALUE ...]
     topo-train --map MAP --agents K [-o RUN_DIR] [--steps N] [--set KEY=VALUE ...]
+    topo-train --map A --map B --agents 1 2 4 [-o RUN_DIR] ...   (one policy, every pair)
     topo-train CONFIG.yaml --sweep SWEEP.yaml [-o DIR] [--resume] [--address ADDR]
 
 See agents.training.train for what a run folder holds (the model card README.md among
@@ -35,9 +36,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("config", type=Path, nargs="?", help="training config YAML")
     p.add_argument(
         "--map",
-        help="instead of a config: a ROS map YAML, an image, a .graph/.json or a bundled name",
+        action="append",
+        help="instead of a config: a ROS map YAML, an image, a .graph/.json or a bundled "
+        "name; repeat it to train one policy on several maps (a map drawn per episode)",
     )
-    p.add_argument("--agents", type=int, help="team size (with --map)")
+    p.add_argument(
+        "--agents",
+        type=int,
+        nargs="+",
+        help="team size (with --map); several (--agents 1 2 4): a team size drawn per episode",
+    )
     p.add_argument(
         "-o", "--output", type=Path, help="run folder (default runs/<config or map name>)"
     )
@@ -74,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
         elif args.map is not None and args.agents is not None:
             cfg = config_for_map(args.map, args.agents, overrides)
             where = "--map/--agents/--set" if overrides else "--map/--agents"
-            name = f"{Path(args.map).stem}-{args.agents}agents"
+            stems = "-".join(Path(m).stem for m in args.map)
+            name = f"{stems}-{'-'.join(map(str, args.agents))}agents"
         else:
             raise ValueError("give a CONFIG.yaml, or --map MAP and --agents K")
         if args.sweep is not None:

@@ -17,6 +17,11 @@ there; ``data:`` paths stay as written, read under the data root when the env is
 made). :func:`config_for_map` builds the same config for ``topo-train --map M
 --agents K``: the committed :data:`DEFAULT_CONFIG` with ``env.map`` and
 ``env.n_agents`` set; both take ``--set`` overrides (:mod:`.overrides`).
+
+``env.map`` may be a list of maps and ``env.n_agents`` a list of team sizes: with more
+than one (map, team size) pair the training envs are TopoPatrolMix-v0
+(:class:`topo_gym.mixture.PatrolMixture`, a pair drawn at each reset) and the
+evaluations and the report score every pair (:func:`env_grid`, :func:`is_mixture`).
 """
 
 from __future__ import annotations
@@ -246,33 +251,52 @@ def load_config(path: str | Path, overrides: dict | None = None) -> dict:
     return _resolved(apply_overrides(doc, overrides or {}, _blocks()), where, path.parent)
 
 
-def config_for_map(map_arg: str, n_agents: int, overrides: dict | None = None) -> dict:
-    """The config of ``topo-train --map MAP --agents K``: :data:`DEFAULT_CONFIG` with
-    ``env.map`` (relative to the working folder) and ``env.n_agents`` set, then the
-    ``--set`` ``overrides``. Errors name the options."""
+def config_for_map(
+    map_arg: str | list[str], n_agents: int | list[int], overrides: dict | None = None
+) -> dict:
+    """The config of ``topo-train --map MAP [--map MAP2 ...] --agents K [K2 ...]``:
+    :data:`DEFAULT_CONFIG` with ``env.map`` (relative to the working folder) and
+    ``env.n_agents`` set (a list each when several are given), then the ``--set``
+    ``overrides``. Errors name the options."""
+    maps = map_arg if isinstance(map_arg, list) else [map_arg]
+    sizes = n_agents if isinstance(n_agents, list) else [n_agents]
     doc = read_mapping(DEFAULT_CONFIG)
     env = dict(doc.get("env") or {})
-    env["map"], env["n_agents"] = map_arg, n_agents
+    env["map"] = maps[0] if len(maps) == 1 else list(maps)
+    env["n_agents"] = sizes[0] if len(sizes) == 1 else list(sizes)
     doc["env"] = env
-    doc["description"] = f"MaskablePPO, {n_agents} agents on {Path(map_arg).stem} (--map)"
+    names = ", ".join(Path(m).stem for m in maps)
+    teams = ", ".join(map(str, sizes))
+    doc["description"] = f"MaskablePPO, {teams} agents on {names} (--map)"
     where = "--map/--agents/--set" if overrides else "--map/--agents"
     return _resolved(apply_overrides(doc, overrides or {}, _blocks()), where, Path.cwd())
 
 
 def env_paths(env: dict, folder: Path) -> dict:
-    """``env`` with its relative paths (:data:`PATH_ARGUMENTS`) made absolute from
-    ``folder``; ``data:`` paths, absolute ones and bundled map names stay as given (a
-    file of a bundled map's name in ``folder`` wins over the bundled map)."""
+    """``env`` with its relative paths (:data:`PATH_ARGUMENTS`, each map of a list of
+    maps too) made absolute from ``folder``; ``data:`` paths, absolute ones and bundled
+    map names stay as given (a file of a bundled map's name in ``folder`` wins over the
+    bundled map)."""
     out = dict(env)
     for key in PATH_ARGUMENTS:
-        text = out.get(key)
-        if not isinstance(text, str) or text.startswith(data.PREFIX) or Path(text).is_absolute():
+        if key not in out:
             continue
-        candidate = folder / text
-        if key == "map" and not candidate.exists() and _is_name(text):
-            continue  # a bundled map's name (or a misspelt one: the env has a did-you-mean)
-        out[key] = str(candidate.resolve())
+        value = out[key]
+        if isinstance(value, list) and key == "map":
+            out[key] = [_path_from(key, m, folder) for m in value]
+        else:
+            out[key] = _path_from(key, value, folder)
     return out
+
+
+def _path_from(key: str, text, folder: Path):
+    """One path argument read from ``folder`` (see :func:`env_paths`)."""
+    if not isinstance(text, str) or text.startswith(data.PREFIX) or Path(text).is_absolute():
+        return text
+    candidate = folder / text
+    if key == "map" and not candidate.exists() and _is_name(text):
+        return text  # a bundled map's name (or a misspelt one: the env has a did-you-mean)
+    return str(candidate.resolve())
 
 
 def _is_name(text: str) -> bool:
@@ -286,12 +310,56 @@ def _is_name(text: str) -> bool:
 
 def env_kwargs(env: dict) -> dict:
     """Keyword arguments for TopoPatrol-v0 from a checked ``env`` block: ``data:`` paths
-    read under the data root."""
+    (each map of a list of maps too) read under the data root."""
     out = dict(env)
     for key in PATH_ARGUMENTS:
-        if isinstance(out.get(key), str):
-            out[key] = data.expand(out[key])
+        value = out.get(key)
+        if isinstance(value, str):
+            out[key] = data.expand(value)
+        elif isinstance(value, list):
+            out[key] = [data.expand(v) if isinstance(v, str) else v for v in value]
     return out
+
+
+def env_grid(env: dict) -> tuple[list, list]:
+    """The maps and team sizes of an ``env`` block, each as a list (a single value, or
+    none: the env's default, as a list of one)."""
+    maps, sizes = env.get("map"), env.get("n_agents", 1)
+    return (maps if isinstance(maps, list) else [maps]), (
+        sizes if isinstance(sizes, list) else [sizes]
+    )
+
+
+def is_mixture(env: dict) -> bool:
+    """Whether an ``env`` block trains on more than one (map, team size) pair: its envs
+    are then TopoPatrolMix-v0 (:class:`topo_gym.mixture.PatrolMixture`)."""
+    maps, sizes = env_grid(env)
+    return len(maps) * len(sizes) > 1
+
+
+def _check_lists(env: dict, where: str) -> dict:
+    """``env`` with ``env.map`` and ``env.n_agents`` checked where they are lists:
+    non-empty, of names or paths and of team sizes, each once (the values themselves are
+    checked by making the envs); a list of one becomes its value (a single-pair run)."""
+    env = dict(env)
+    for key, what, ok in (
+        ("map", "map names or paths", lambda v: isinstance(v, str)),
+        ("n_agents", "team sizes", lambda v: is_integer(v) and v >= 1),
+    ):
+        value = env.get(key)
+        if not isinstance(value, list):
+            continue
+        if not value or not all(map(ok, value)):
+            raise ValueError(
+                f"{where}: env: {key} must be one value or a non-empty list of {what}, "
+                f"got {value!r}"
+            )
+        for v in value:
+            if value.count(v) > 1:
+                raise ValueError(f"{where}: env: {key}: {v!r} is given twice; give it once")
+        if len(value) == 1:
+            env[key] = value[0]
+    return env
 
 
 def _blocks() -> dict:
@@ -327,6 +395,7 @@ def _resolved(doc: dict, where: str, folder: Path) -> dict:
     for key in env:
         if key not in env_arguments():
             raise unknown_key(f"{where}: env", key, env_arguments())
+    env = _check_lists(env, where)
     return {
         "description": description,
         "defaults": defaults,

@@ -7,7 +7,10 @@ training sessions), ``graph.png`` (the patrolled graph on its map) and ``team.gi
 The model (``model.zip`` and, if kept, ``best_model.zip``) and the baselines (the
 config's ``defaults.baselines``, by default CR, SEBS and TSP) each play one episode
 from every report seed (:func:`agents.training.scores.report_seeds`, disjoint from the
-training and validation seeds), from the same start positions.
+training and validation seeds), from the same start positions. A run of several maps
+and/or team sizes (TopoPatrolMix-v0) is scored on every (map, team size) pair: the
+table then has one block of rows per pair (:func:`pairs_table`), ``report.json`` a
+``pairs`` list; the pictures are of the first map and pair.
 """
 
 from __future__ import annotations
@@ -25,7 +28,15 @@ from topo_base.atomic import atomic_write_many
 from topo_gym.demo import record_gif
 from topo_gym.maps import MapSource
 
-from .scores import make_eval_env, report_seeds, score, training_seeds, validation_seeds
+from .config import env_grid
+from .scores import (
+    eval_envs,
+    make_eval_env,
+    report_seeds,
+    score,
+    training_seeds,
+    validation_seeds,
+)
 
 #: the columns of the scores table: (metric, heading)
 COLUMNS = (("agi", "AGI (s)"), ("wi", "WI (s)"))
@@ -35,7 +46,15 @@ GIF_FRAMES, GIF_FPS, GIF_SIDE = 60, 8, 480
 #: the packages whose versions the model card lists
 CARD_PACKAGES = ("topopatrol", "torch", "stable-baselines3", "sb3-contrib", "gymnasium")
 
-__all__ = ["COLUMNS", "GIF_FPS", "GIF_FRAMES", "GIF_SIDE", "scores_table", "write_report"]
+__all__ = [
+    "COLUMNS",
+    "GIF_FPS",
+    "GIF_FRAMES",
+    "GIF_SIDE",
+    "pairs_table",
+    "scores_table",
+    "write_report",
+]
 
 
 def scores_table(scores: dict[str, list[dict]]) -> str:
@@ -70,31 +89,58 @@ def _sessions(run_dir: Path, session: dict) -> list[dict]:
     return [*earlier, session]
 
 
+def pairs_table(blocks: list[tuple[str, int, dict[str, list[dict]]]]) -> str:
+    """A markdown table of several (map, team size) pairs: one block of rows per pair
+    ``(map name, team size, {policy: runs})``, as :func:`scores_table`'s rows with the
+    map and the team size first; the lowest mean of each column in bold within a block."""
+    lines = [
+        "| map | agents | policy | episodes | " + " | ".join(h for _, h in COLUMNS) + " |",
+        "|---|---:|---|---:|" + "---:|" * len(COLUMNS),
+    ]
+    for name, k, scores in blocks:
+        rows = scores_table(scores).splitlines()[2:]
+        lines += [f"| {name} | {k} {row}" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
 def write_report(
-    run_dir: Path, cfg: dict, source: MapSource, session: dict, best: dict | None
+    run_dir: Path,
+    cfg: dict,
+    source: MapSource | list[MapSource],
+    session: dict,
+    best: dict | None,
 ) -> Path:
     """Score the run's models and the baselines, draw the graph and the team, and write
-    the report files into ``run_dir``; returns the path of README.md. ``session`` is
+    the report files into ``run_dir``; returns the path of README.md. ``source`` is the
+    run's map, resolved (a list: its maps, in the config's order: every (map, team size)
+    pair is scored, and the pictures are of the first map and pair); ``session`` is
     this training session's ``{steps_from, steps_to, wall_s}``; ``best`` the record of
     best_model.json (or None)."""
     d = cfg["defaults"]
+    sources = source if isinstance(source, list) else [source]
     seeds = report_seeds(d)
-    env = make_eval_env(cfg["env"], source)
-    horizon = env.horizon_ticks * env.seconds_per_tick
+    envs = eval_envs(cfg["env"], sources)
+    horizon = envs[0].horizon_ticks * envs[0].seconds_per_tick
     models = {"ppo (model.zip)": run_dir / "model.zip"}
     # best_model.zip is scored unless it is the final model (saved at the same step)
     if (run_dir / "best_model.zip").is_file() and not (
         best is not None and best["steps"] == session["steps_to"]
     ):
         models["ppo (best_model.zip)"] = run_dir / "best_model.zip"
-    scores = {
-        name: score(env, make_policy("ppo", path=str(p)), seeds) for name, p in models.items()
-    }
-    for name in d["baselines"]:
-        scores[name] = score(env, make_policy(name), seeds)
-    env.close()
-    write_png(run_dir / "graph.png", overlay(source.classes, source.graph, draw_edges=True))
-    gif_env = make_eval_env(cfg["env"], source, render_mode="rgb_array")
+
+    def policies():  # fresh ones for each pair, as for a run of one
+        out = {name: make_policy("ppo", path=str(p)) for name, p in models.items()}
+        return {**out, **{name: make_policy(name) for name in d["baselines"]}}
+
+    blocks = []
+    for env in envs:
+        pair = {n: score(env, p, seeds) for n, p in policies().items()}
+        blocks.append((env.map_name, env.n_agents, pair))
+        env.close()
+    first = sources[0]
+    write_png(run_dir / "graph.png", overlay(first.classes, first.graph, draw_edges=True))
+    _, sizes = env_grid(cfg["env"])
+    gif_env = make_eval_env(cfg["env"], first, render_mode="rgb_array", n_agents=sizes[0])
     learned = make_policy("ppo", path=str(models["ppo (model.zip)"]))
     record_gif(
         run_dir / "team.gif",
@@ -109,19 +155,22 @@ def write_report(
     gif_env.close()
     sessions = _sessions(run_dir, session)
     versions = provenance()
-    table = scores_table(scores)
+    table = scores_table(blocks[0][2]) if len(blocks) == 1 else pairs_table(blocks)
     record = {
         "seeds": {
             "training": training_seeds(d),
             "validation": validation_seeds(d),
             "report": seeds,
         },
-        "scores": scores,
+        "scores": blocks[0][2],
         "best_model": best,
         "sessions": sessions,
         "provenance": versions,
     }
-    card = _card(run_dir, cfg, source, horizon, table, sessions, best, versions)
+    if len(blocks) > 1:  # every pair's: {map, n_agents, scores}
+        del record["scores"]
+        record["pairs"] = [{"map": m, "n_agents": k, "scores": sc} for m, k, sc in blocks]
+    card = _card(run_dir, cfg, sources, horizon, table, sessions, best, versions)
     atomic_write_many(
         [
             (run_dir / "README.md", card.encode()),
@@ -135,20 +184,19 @@ def write_report(
 def _card(
     run_dir: Path,
     cfg: dict,
-    source: MapSource,
+    sources: list[MapSource],
     horizon: float,
     table: str,
     sessions: list[dict],
     best: dict | None,
     versions: dict,
 ) -> str:
-    d, env = cfg["defaults"], cfg["env"]
-    g = source.graph
+    d = cfg["defaults"]
+    _, sizes = env_grid(cfg["env"])
     steps = sessions[-1]["steps_to"]
     trained = sum(s["steps_to"] - s["steps_from"] for s in sessions)
     wall = sum(s["wall_s"] for s in sessions)
     rate = f"{trained / wall:.0f} steps/s" if wall > 0 else "n/a (no step trained)"
-    k = env.get("n_agents", 1)
     seeds = report_seeds(d)
     best_text = (
         f"`best_model.zip`: mean AGI {best['agi']:.1f} s at {best['steps']} steps "
@@ -167,9 +215,7 @@ def _card(
         [
             f"# {cfg['description'] or run_dir.name}",
             "",
-            f"A MaskablePPO policy (sb3-contrib) shared by a team of {k} agents on "
-            f"`{source.name}` ({g.n_vertices} vertices, {g.n_edges} edges, "
-            f"{g.total_length_m():.1f} m of edges), trained with TopoPatrol's `topo-train`.",
+            _intro(sources, sizes),
             "",
             "## Training",
             "",
@@ -192,7 +238,12 @@ def _card(
             "## Pictures",
             "",
             "The graph: `graph.png`; the learned team (`model.zip`, first report seed): "
-            "`team.gif`.",
+            "`team.gif`"
+            + (
+                f" (both on `{sources[0].name}`, the team of {sizes[0]})."
+                if len(sources) * len(sizes) > 1
+                else "."
+            ),
             "",
             "![graph](graph.png)",
             "",
@@ -220,6 +271,30 @@ def _card(
             "```",
             "",
         ]
+    )
+
+
+def _intro(sources: list[MapSource], sizes: list[int]) -> str:
+    """The model card's first sentence: who patrols which maps."""
+
+    def described(s: MapSource) -> str:
+        g = s.graph
+        return (
+            f"`{s.name}` ({g.n_vertices} vertices, {g.n_edges} edges, "
+            f"{g.total_length_m():.1f} m of edges)"
+        )
+
+    if len(sources) * len(sizes) == 1:
+        return (
+            f"A MaskablePPO policy (sb3-contrib) shared by a team of {sizes[0]} agents on "
+            f"{described(sources[0])}, trained with TopoPatrol's `topo-train`."
+        )
+    teams = ", ".join(map(str, sizes))
+    return (
+        f"A MaskablePPO policy (sb3-contrib) shared by teams of {teams} agents on "
+        f"{', '.join(map(described, sources))}, trained with TopoPatrol's `topo-train` on "
+        "a map and a team size drawn at each episode (TopoPatrolMix-v0); the scores "
+        "have one block of rows per (map, team size)."
     )
 
 

@@ -1,4 +1,4 @@
-"""Scoring policies on a training run's env: the episodes of the evaluation callback
+"""Scoring policies on a training run's envs (one per (map, team size) pair): the episodes of the evaluation callback
 (best_model.zip) and of the run's report, each on seeds disjoint from training's.
 
 The seeds of each kind of episode are in disjoint ranges: :mod:`agents.seeds`.
@@ -13,13 +13,14 @@ from agents.strategies import Policy, run_episode
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource
 
-from .config import env_kwargs
+from .config import env_grid, env_kwargs
 
 __all__ = [
     "REPORT_BASE",
     "TRAINING_BASE",
     "VALIDATION_BASE",
     "LiveModel",
+    "eval_envs",
     "make_eval_env",
     "mean_metrics",
     "report_seeds",
@@ -44,11 +45,23 @@ def report_seeds(defaults: dict) -> list[int]:
     return [defaults["seed"] + REPORT_BASE + j for j in range(defaults["eval_episodes"])]
 
 
-def make_eval_env(env: dict, source: MapSource, render_mode: str | None = None) -> TopoPatrolEnv:
-    """The env of a checked ``env`` block on the resolved map ``source``, without a visit
-    log (the metrics come from the simulator's counters)."""
+def make_eval_env(
+    env: dict, source: MapSource, render_mode: str | None = None, n_agents: int | None = None
+) -> TopoPatrolEnv:
+    """The env of a checked ``env`` block on the resolved map ``source`` (with ``n_agents``
+    agents if given, else the block's single team size), without a visit log (the
+    metrics come from the simulator's counters)."""
     kwargs = {**env_kwargs(env), "map": source, "keep_log": False, "render_mode": render_mode}
+    if n_agents is not None:
+        kwargs["n_agents"] = n_agents
     return TopoPatrolEnv(**kwargs)
+
+
+def eval_envs(env: dict, sources: list[MapSource]) -> list[TopoPatrolEnv]:
+    """One :func:`make_eval_env` per (map, team size) pair of a checked ``env`` block
+    (``sources``: its maps, resolved, in order), map by map, team sizes in order."""
+    _, sizes = env_grid(env)
+    return [make_eval_env(env, s, n_agents=k) for s in sources for k in sizes]
 
 
 class LiveModel(Policy):

@@ -10,7 +10,10 @@ a dict, ``activation_fn`` by name); see :mod:`agents.training.config`. Every val
 is checked, and one env made, before the run folder is created.
 
 The map is resolved once (a ROS YAML or image extracted once) and handed to every
-env. A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
+env. With a list of maps and/or team sizes (``env.map``, ``env.n_agents``) the
+training envs are TopoPatrolMix-v0 (:class:`topo_gym.mixture.PatrolMixture`: a pair
+drawn at each reset, from the training seeds), each map resolved once for all of them;
+best_model.zip and the report score every (map, team size) pair. A run folder holds ``config.yaml`` (the resolved config), ``checkpoints/``,
 ``tb/`` (TensorBoard logs), ``model.zip``, ``best_model.zip`` (the best of the
 evaluations on validation seeds, :mod:`agents.training.callbacks`) and the report
 (``README.md``, the model card, with the scores against the baselines:
@@ -53,9 +56,9 @@ from topo_base.config import read_mapping
 from topo_gym.maps import MapSource, resolve
 
 from .callbacks import best_model_callback, episode_stats_callback, read_best
-from .config import DEFAULTS, env_kwargs, load_config, policy_arguments
+from .config import DEFAULTS, env_grid, env_kwargs, is_mixture, load_config, policy_arguments
 from .report import write_report
-from .scores import make_eval_env, training_seeds, validation_seeds
+from .scores import eval_envs, training_seeds, validation_seeds
 
 __all__ = [
     "Interrupted",
@@ -67,18 +70,28 @@ __all__ = [
 ]
 
 
-def _make_env(env: dict, seed: int, source: MapSource | None = None):
+def _make_env(env: dict, seed: int, source: MapSource | list[MapSource] | None = None):
     """A thunk making one monitored training env of a checked ``env`` block, on the
-    resolved map ``source`` if given; training reads no visit log, so the env keeps only
-    the O(V) state its metrics need unless the config's env block says otherwise."""
+    resolved map(s) ``source`` if given (a list: the block's maps, in order); a block of
+    several (map, team size) pairs makes a TopoPatrolMix-v0 (a pair drawn at each
+    reset). Training reads no visit log, so the env keeps only the O(V) state its metrics
+    need unless the config's env block says otherwise."""
     kwargs = {"keep_log": False, **env_kwargs(env)}
-    if source is not None:
-        kwargs["map"] = source
+    sources = source if isinstance(source, list) else None if source is None else [source]
+    env_id = "TopoPatrol-v0"
+    if is_mixture(env):
+        maps, sizes = env_grid(kwargs)
+        kwargs.pop("map", None)
+        kwargs["n_agents"] = sizes
+        kwargs["maps"] = sources if sources is not None else maps
+        env_id = "TopoPatrolMix-v0"
+    elif sources is not None:
+        kwargs["map"] = sources[0]
 
     def thunk():
         from stable_baselines3.common.monitor import Monitor
 
-        made = Monitor(gym.make("TopoPatrol-v0", **kwargs))
+        made = Monitor(gym.make(env_id, **kwargs))
         made.reset(seed=seed)
         return made
 
@@ -265,9 +278,9 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
         raise ImportError(f"topo-train needs {exc.name}: pip install 'topopatrol[train]'") from exc
 
     d = cfg["defaults"]
-    try:  # the map is resolved once; the env arguments checked by making one env
-        source = resolve(env_kwargs(cfg["env"]).get("map"))
-        _make_env(cfg["env"], training_seeds(d)[0], source)().close()
+    try:  # each map is resolved once; the env arguments checked by making one env
+        sources = [resolve(m) for m in env_grid(env_kwargs(cfg["env"]))[0]]
+        _make_env(cfg["env"], training_seeds(d)[0], sources)().close()
     except ValueError as exc:
         raise ValueError(f"{where}: env: {exc}") from None
     # a run is a model file, readable or not (config.yaml alone: a start cut short)
@@ -305,20 +318,20 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
         raise ValueError(f"{where}: defaults: device {d['device']}: no CUDA device here")
     torch.set_num_threads(1)
     vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
-    venv = vec_cls([_make_env(cfg["env"], seed, source) for seed in training_seeds(d)])
+    venv = vec_cls([_make_env(cfg["env"], seed, sources) for seed in training_seeds(d)])
     try:
-        model, session = _learn(SemiMDPMaskablePPO, cfg, where, run_dir, venv, source, checkpoint)
+        model, session = _learn(SemiMDPMaskablePPO, cfg, where, run_dir, venv, sources, checkpoint)
     finally:
         try:
             venv.close()
         except (OSError, EOFError):  # subprocess workers already gone (Ctrl-C reaches them too)
             pass
-    write_report(run_dir, cfg, source, session, read_best(run_dir / "best_model.json"))
+    write_report(run_dir, cfg, sources, session, read_best(run_dir / "best_model.json"))
     return model
 
 
 def _learn(
-    MaskablePPO, cfg: dict, where: str, run_dir: Path, venv, source: MapSource, checkpoint
+    MaskablePPO, cfg: dict, where: str, run_dir: Path, venv, sources: list[MapSource], checkpoint
 ) -> tuple[Path, dict]:
     """Train and save model.zip; returns its path and the session's {steps_from,
     steps_to, wall_s}."""
@@ -361,11 +374,11 @@ def _learn(
     checkpoints = _checkpoint_callback(
         max(1, d["checkpoint_every"] // d["n_envs"]), run_dir / "checkpoints"
     )
-    eval_env = make_eval_env(cfg["env"], source)
+    envs = eval_envs(cfg["env"], sources)  # one per (map, team size) pair
     callbacks = [
         checkpoints,
         episode_stats_callback(d["total_timesteps"]),
-        best_model_callback(eval_env, validation_seeds(d), d["eval_every"], run_dir, _model_bytes),
+        best_model_callback(envs, validation_seeds(d), d["eval_every"], run_dir, _model_bytes),
     ]
     t0 = time.perf_counter()
     try:
@@ -389,7 +402,8 @@ def _learn(
         )
         raise Interrupted(f"interrupted at {steps} steps{note}; saved {kept}") from None
     finally:
-        eval_env.close()
+        for env in envs:
+            env.close()
     wall = time.perf_counter() - t0
     _save_model(model, out)
     return out, {"steps_from": start, "steps_to": model.num_timesteps, "wall_s": round(wall, 3)}
