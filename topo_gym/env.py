@@ -26,7 +26,7 @@ OBSERVATIONS = ("local", "global")
 #: the most ticks (pixel steps) an episode may last: the clock, the visit log and the
 #: metrics stay exact and bounded (10**10 ticks is 16 years at 0.05 m and 1 m/s)
 MAX_EPISODE_TICKS = 10**10
-REWARDS = ("idleness", "visit")
+REWARDS = ("visit", "idleness")
 ILLEGAL = ("nearest", "raise")
 RESET_OPTIONS = ("start",)
 IDLENESS_BOUND = 100.0  #: observed idleness is clipped here (x idleness_scale)
@@ -65,13 +65,16 @@ class TopoPatrolEnv(gym.Env):
     whose size depends on the map.
 
     ## Rewards
-    ``"idleness"`` (default): minus the integral of the mean vertex idleness
-    over the time the step advanced, divided by ``horizon * idleness_scale``;
-    an episode's return is then ``-AGI / idleness_scale`` with AGI over the
-    whole episode (with a ``warmup``, ``info["metrics"]`` leaves the warm-up
-    out and the reward does not). ``"visit"``: the
-    idleness of the vertices reached during the step (before the visit resets
-    it), divided by ``idleness_scale`` (Santana et al. 2004).
+    ``"visit"`` (default): the idleness of the vertices reached during the step
+    (before the visit resets it), divided by ``idleness_scale`` (Santana et al.
+    2004). ``"idleness"``: minus the integral of the mean vertex idleness over
+    the time the step advanced, divided by ``horizon * idleness_scale``; an
+    episode's return is then ``-AGI / idleness_scale`` with AGI over the whole
+    episode (with a ``warmup``, ``info["metrics"]`` leaves the warm-up out and
+    the reward does not). The default is what PPO learns from: in
+    ``docs/learning.md`` (``benchmarks/learning.py``) policies trained on
+    ``"visit"`` beat CR while those trained on ``"idleness"``, the team's
+    shared penalty, stay worse than random patrolling at the same budget.
 
     ## Starting State
     Every vertex has idleness 0 and the agents stand on their start vertices
@@ -90,7 +93,7 @@ class TopoPatrolEnv(gym.Env):
     TopoGraph, or a :class:`~topo_gym.maps.MapSource` resolved once for many envs;
     default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
-    ``observation`` ("local"/"global"), ``reward`` ("idleness"/"visit"),
+    ``observation`` ("local"/"global"), ``reward`` ("visit"/"idleness"),
     ``illegal_action`` ("nearest"/"raise"), ``render_mode``
     ("rgb_array"/"ansi"/"human", see :mod:`topo_gym.render`), ``keep_log`` (True:
     record every visit in ``env.sim.log``, which evaluation's curves and CBLS
@@ -114,7 +117,7 @@ class TopoPatrolEnv(gym.Env):
         horizon: float = 1800.0,
         warmup: float = 0.0,
         observation: str = "local",
-        reward: str = "idleness",
+        reward: str = "visit",
         illegal_action: str = "nearest",
         initial_poses: str | os.PathLike | None = None,
         render_mode: str | None = None,

@@ -1,13 +1,14 @@
 # The config `topo-train --map MAP --agents K` starts from (MAP and K set the env's map
-# and n_agents; --steps and --set KEY=VALUE override the rest). Its step budget trains
-# and reports on a small robot map in under 5 minutes on two busy CPU cores (100
-# rollouts of 8 envs x 128 steps).
+# and n_agents; --steps and --set KEY=VALUE override the rest). The PPO settings are those
+# of the learning experiment (docs/learning.md, benchmarks/learning.py); the step budget
+# (50 rollouts of 4 envs x 512 steps) trains and reports on a small robot map within
+# benchmarks/train_from_map.py's 5-minute target.
 #   topo-train --map office --agents 2 -o runs/office
 description: shared MaskablePPO policy, local observations
 defaults:
   seed: 0
   total_timesteps: 102400
-  n_envs: 8
+  n_envs: 4
   vec_env: dummy
   checkpoint_every: 51200
   device: cpu
@@ -18,14 +19,14 @@ defaults:
 env:
   horizon: 1800
   observation: local
-  reward: idleness
+  reward: visit     # docs/learning.md: PPO beats CR with it; not with the idleness penalty
 ppo:
   policy: MultiInputPolicy
   learning_rate: 0.0003
-  n_steps: 128
+  n_steps: 512
   batch_size: 256
-  n_epochs: 5
-  gamma: 0.99
+  n_epochs: 10
+  gamma: 0.9        # per decision; gamma_per_s (per simulated second) did no better there
   gae_lambda: 0.95
   ent_coef: 0.01
   clip_range: 0.2

@@ -4,7 +4,7 @@ description: shared MaskablePPO policy for 2 agents on office, local observation
 defaults:
   seed: 0
   total_timesteps: 200000
-  n_envs: 2
+  n_envs: 4
   vec_env: dummy
   checkpoint_every: 20000
   device: cpu
@@ -13,14 +13,14 @@ env:
   n_agents: 2
   horizon: 1800
   observation: local
-  reward: idleness
+  reward: visit     # docs/learning.md
 ppo:
   policy: MultiInputPolicy
   learning_rate: 0.0003
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.9        # per decision (docs/learning.md)
   ent_coef: 0.01
   policy_kwargs:
     net_arch: [64, 64]

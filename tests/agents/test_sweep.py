@@ -174,7 +174,7 @@ def test_resume_refuses_another_sweep_or_config(tmp_path, capfd):
     assert main([config, "--sweep", other, "-o", str(out), "--resume"]) == 2
     err = capfd.readouterr().err
     assert f"the sweep differs from {out / 'sweep.yaml'} in seed" in err
-    args = [config, "--sweep", sweep, "-o", str(out), "--resume", "--set", "ppo.gamma=0.9"]
+    args = [config, "--sweep", sweep, "-o", str(out), "--resume", "--set", "ppo.gamma=0.5"]
     assert main(args) == 2
     assert f"the config differs from {out / 'config.yaml'} in ppo.gamma" in capfd.readouterr().err
     assert sorted(p.name for p in out.iterdir()) == ["config.yaml", "sweep.yaml"]

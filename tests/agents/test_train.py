@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from agents.training.cli import main
-from agents.training.config import load_config
+from agents.training.config import PPO_DEFAULTS, load_config
 from agents.training.train import newest_checkpoint
 
 
@@ -197,7 +197,7 @@ def test_resume_refuses_a_changed_config(tmp_path, capfd):
     err = capfd.readouterr().err
     assert len(err.strip().splitlines()) == 1
     assert "env.map ('lab' in the run, 'office' now)" in err and "ppo.gamma" in err
-    assert yaml.safe_load((run / "config.yaml").read_text())["ppo"]["gamma"] == 0.99  # unchanged
+    assert yaml.safe_load((run / "config.yaml").read_text())["ppo"]["gamma"] == PPO_DEFAULTS["gamma"]  # unchanged
 
 
 def test_numbers_in_e_notation_and_a_batch_of_one(tmp_path, capfd):

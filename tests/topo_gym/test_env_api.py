@@ -259,7 +259,7 @@ def test_infos_masks_and_truncation(n_agents):
         assert 0 <= info["time"] <= 150.0
         assert 0 <= info["igi"] <= info["iwi"] <= info["time"] + 1e-9
         obs, reward, terminated, truncated, info = env.step(legal_action(info, rng))
-        assert isinstance(reward, float) and reward <= 0.0
+        assert isinstance(reward, float) and reward >= 0.0  # the default visit reward
         assert terminated is False
         steps += 1
     assert steps > 5

@@ -80,11 +80,11 @@ def test_hand_graphs_are_as_drawn():
         [(1, "N", 20), (3, "W", 30)],
         [(2, "E", 30), (0, "N", 40)],
     ]
-    env = TopoPatrolEnv(map=line_graph(), start=[0], horizon=10.0)
+    env = TopoPatrolEnv(map=line_graph(), start=[0], horizon=10.0, reward="idleness")
     assert env.seconds_per_tick == pytest.approx(0.1)
     assert env.horizon_ticks == 100 and isinstance(env.horizon_ticks, int)
     assert env.idleness_scale == pytest.approx(3.0)  # (10 + 20) ticks * 0.1 s
-    env = TopoPatrolEnv(map=cycle_graph(), start=[0], horizon=30.0, speed=0.5)
+    env = TopoPatrolEnv(map=cycle_graph(), start=[0], horizon=30.0, speed=0.5, reward="idleness")
     assert env.seconds_per_tick == pytest.approx(0.2)  # 0.1 m / 0.5 m/s
     assert env.horizon_ticks == 150  # 30 s / 0.2 s
     assert env.idleness_scale == pytest.approx(20.0)  # 100 ticks * 0.2 s
@@ -173,7 +173,7 @@ LINE1_METRICS = {
 
 
 def test_line_one_agent_exact():
-    env = TopoPatrolEnv(map=line_graph(), n_agents=1, start=[0], horizon=10.0)
+    env = TopoPatrolEnv(map=line_graph(), n_agents=1, start=[0], horizon=10.0, reward="idleness")
     info0, steps = run(env, LINE1_ACTIONS)
     assert (info0["agent"], info0["vertex"], info0["time"], info0["igi"], info0["iwi"]) == (
         0,
@@ -269,7 +269,7 @@ LINE2_METRICS = {
 
 
 def test_line_two_agents_exact():
-    env = TopoPatrolEnv(map=line_graph(), n_agents=2, start=[0, 2], horizon=10.0)
+    env = TopoPatrolEnv(map=line_graph(), n_agents=2, start=[0, 2], horizon=10.0, reward="idleness")
     info0, steps = run(env, LINE2_ACTIONS)
     assert (info0["agent"], info0["vertex"], info0["time"]) == (0, 0, 0.0)
     check_steps(steps, LINE2_STEPS)
@@ -337,7 +337,7 @@ CYCLE_METRICS = {
 
 
 def test_cycle_exact():
-    env = TopoPatrolEnv(map=cycle_graph(), start=[0], horizon=30.0, speed=0.5)
+    env = TopoPatrolEnv(map=cycle_graph(), start=[0], horizon=30.0, speed=0.5, reward="idleness")
     _, steps = run(env, CYCLE_ACTIONS)
     check_steps(steps, CYCLE_STEPS)
     check_metrics(steps[-1][2]["metrics"], CYCLE_METRICS)
@@ -355,7 +355,9 @@ def test_cycle_visit_reward():
 
 def test_cycle_warmup_metrics():
     # Same run, warm-up 10 s = 50 ticks: window [50, 150] (100 ticks).
-    env = TopoPatrolEnv(map=cycle_graph(), start=[0], horizon=30.0, speed=0.5, warmup=10.0)
+    env = TopoPatrolEnv(
+        map=cycle_graph(), start=[0], horizon=30.0, speed=0.5, warmup=10.0, reward="idleness"
+    )
     _, steps = run(env, CYCLE_ACTIONS)
     m = steps[-1][2]["metrics"]
     # Idleness integrals over [50,150] (ticks^2), segment by segment (idle = t - lv):
@@ -409,7 +411,9 @@ def test_simultaneous_arrivals_at_one_vertex_resolve_by_id():
 
 def test_simultaneous_arrivals_seeded_runs_repeat():
     def episode(seed):
-        env = TopoPatrolEnv(map=cycle_graph(), n_agents=3, start="random", horizon=60.0)
+        env = TopoPatrolEnv(
+            map=cycle_graph(), n_agents=3, start="random", horizon=60.0, reward="idleness"
+        )
         rng = np.random.default_rng(seed)
         _, info = env.reset(seed=seed)
         out, truncated = [], False
@@ -447,11 +451,17 @@ def play_random(env, seed):
 @pytest.mark.parametrize(
     "make",
     [
-        lambda: TopoPatrolEnv(map=line_graph(), start=[0], horizon=10.0),
-        lambda: TopoPatrolEnv(map=line_graph(), n_agents=2, start=[0, 2], horizon=12.34),
-        lambda: TopoPatrolEnv(map=cycle_graph(), n_agents=2, start=[1, 3], horizon=77.0),
-        lambda: TopoPatrolEnv(map=cycle_graph(), n_agents=4, start=[0, 1, 2, 3], speed=0.7),
-        lambda: TopoPatrolEnv(map="office", n_agents=3, horizon=300.0),
+        lambda: TopoPatrolEnv(map=line_graph(), start=[0], horizon=10.0, reward="idleness"),
+        lambda: TopoPatrolEnv(
+            map=line_graph(), n_agents=2, start=[0, 2], horizon=12.34, reward="idleness"
+        ),
+        lambda: TopoPatrolEnv(
+            map=cycle_graph(), n_agents=2, start=[1, 3], horizon=77.0, reward="idleness"
+        ),
+        lambda: TopoPatrolEnv(
+            map=cycle_graph(), n_agents=4, start=[0, 1, 2, 3], speed=0.7, reward="idleness"
+        ),
+        lambda: TopoPatrolEnv(map="office", n_agents=3, horizon=300.0, reward="idleness"),
     ],
     ids=["line-1", "line-2-odd-horizon", "cycle-2", "cycle-4-speed0.7", "office-3"],
 )
@@ -472,7 +482,7 @@ def test_return_through_gym_make():
 
     import topo_gym  # noqa: F401 - registers TopoPatrol-v0
 
-    env = gym.make("TopoPatrol-v0", map="office", n_agents=3, horizon=300.0)
+    env = gym.make("TopoPatrol-v0", map="office", n_agents=3, horizon=300.0, reward="idleness")
     total, info, _ = play_random(env, 7)
     assert total == pytest.approx(-info["metrics"]["agi"] / env.unwrapped.idleness_scale, rel=1e-9)
 
@@ -527,7 +537,7 @@ def test_nearest_on_an_east_west_vertex():
     # S likewise goes clockwise (S -> SW -> W), so W; NE, SE are 45 degrees from E; SW, NW from W.
     expected = {N: 2, NE: 2, E: 2, SE: 2, S: 0, SW: 0, W: 0, NW: 0}  # vertex reached
     for action, target in expected.items():
-        env = TopoPatrolEnv(map=line_graph(), start=[1], horizon=10.0)
+        env = TopoPatrolEnv(map=line_graph(), start=[1], horizon=10.0, reward="idleness")
         env.reset(seed=0)
         assert env.layout.nearest_legal[1][action] == (E if target == 2 else W)
         _, _, _, _, info = env.step(action)
@@ -544,14 +554,16 @@ def test_nearest_on_a_north_south_vertex():
     # E (90 deg) is 90 deg from N and S: clockwise from E is SE, S -> S (vertex 2);
     # W: clockwise from W is NW, N -> N (vertex 0).
     for action, target in {E: 2, W: 0, NE: 0, NW: 0, SE: 2, SW: 2}.items():
-        env = TopoPatrolEnv(map=graph, start=[1], horizon=10.0)
+        env = TopoPatrolEnv(map=graph, start=[1], horizon=10.0, reward="idleness")
         env.reset(seed=0)
         _, _, _, _, info = env.step(action)
         assert info["vertex"] == target, DIRECTIONS[action]
 
 
 def test_illegal_action_raise_lists_legal_directions():
-    env = TopoPatrolEnv(map=line_graph(), start=[1], horizon=10.0, illegal_action="raise")
+    env = TopoPatrolEnv(
+        map=line_graph(), start=[1], horizon=10.0, illegal_action="raise", reward="idleness"
+    )
     env.reset(seed=0)
     for action in (N, NE, SE, S, SW, NW, np.int64(0)):
         with pytest.raises(ValueError, match=r"legal: E, W \(indices \[2, 6\]\)") as err:
@@ -566,7 +578,7 @@ def test_illegal_action_raise_lists_legal_directions():
 
 
 def test_out_of_range_action_raises_even_with_nearest():
-    env = TopoPatrolEnv(map=line_graph(), start=[1], horizon=10.0)
+    env = TopoPatrolEnv(map=line_graph(), start=[1], horizon=10.0, reward="idleness")
     env.reset(seed=0)
     for action in (-1, 8, 100):
         with pytest.raises(ValueError, match="legal"):
@@ -618,7 +630,7 @@ def test_million_decisions_keep_time_exact(n_agents, weights, starts):
     graph = build_graph(
         p, [(0, 1, route(p[0], p[1])), (1, 2, route(p[1], p[2]))], MapInfo(25, 5, 0.1)
     )
-    env = TopoPatrolEnv(map=graph, n_agents=n_agents, start=starts, horizon=1e9)
+    env = TopoPatrolEnv(map=graph, n_agents=n_agents, start=starts, horizon=1e9, reward="idleness")
     env.reset(seed=0)
     sim = env.sim
     walked = drive(env, 10**6, seed=n_agents)

@@ -74,7 +74,7 @@ def test_flatten_observation():
 
 
 def test_record_episode_statistics():
-    env = RecordEpisodeStatistics(make(n_agents=2))
+    env = RecordEpisodeStatistics(make(n_agents=2, reward="idleness"))
     _, info = env.reset(seed=0)
     rng = np.random.default_rng(0)
     total, steps, episodes = 0.0, 0, []
@@ -274,8 +274,8 @@ def test_maskable_ppo_learns_line_patrol(train_seed):
     untrained deterministic one gets -8.7 for most seeds), the stochastic policy
     -0.83 .. -0.95; the margins asserted are well inside that."""
     graph = line_graph()
-    env = make(map=graph, n_agents=1, horizon=HORIZON)
-    evaluation = make(map=graph, n_agents=1, horizon=HORIZON)
+    env = make(map=graph, n_agents=1, horizon=HORIZON, reward="idleness")
+    evaluation = make(map=graph, n_agents=1, horizon=HORIZON, reward="idleness")
 
     def uniform(obs, info, rng):
         return int(rng.choice(np.flatnonzero(info["action_mask"])))
