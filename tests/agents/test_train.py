@@ -197,7 +197,9 @@ def test_resume_refuses_a_changed_config(tmp_path, capfd):
     err = capfd.readouterr().err
     assert len(err.strip().splitlines()) == 1
     assert "env.map ('lab' in the run, 'office' now)" in err and "ppo.gamma" in err
-    assert yaml.safe_load((run / "config.yaml").read_text())["ppo"]["gamma"] == PPO_DEFAULTS["gamma"]  # unchanged
+    assert (
+        yaml.safe_load((run / "config.yaml").read_text())["ppo"]["gamma"] == PPO_DEFAULTS["gamma"]
+    )  # unchanged
 
 
 def test_numbers_in_e_notation_and_a_batch_of_one(tmp_path, capfd):
