@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from agents.evaluation.grid import policy_of
-from agents.training.config import env_kwargs, load_config
+from agents.training.config import env_kwargs, run_config
 from agents.training.report import GIF_FPS, GIF_FRAMES, GIF_SIDE
 from agents.training.scores import make_eval_env
 from topo_base.atomic import atomic_write_text
@@ -25,15 +25,6 @@ from topo_gym.demo import record_gif
 from topo_gym.maps import resolve
 
 __all__ = ["enjoy", "main"]
-
-
-def _run_config(spec: str) -> dict | None:
-    """The config of the run a ``ppo:PATH`` model was saved in (its folder's
-    config.yaml), or None for a strategy or a model without one."""
-    if not spec.startswith("ppo:"):
-        return None
-    config = Path(spec[len("ppo:") :]).parent / "config.yaml"
-    return load_config(config) if config.is_file() else None
 
 
 def enjoy(
@@ -50,7 +41,8 @@ def enjoy(
     ``map_arg`` and ``n_agents`` a model plays on its run's map and team size."""
     if not (isinstance(frames, int) and frames >= 1):
         raise ValueError(f"--frames must be an integer >= 1, got {frames!r}")
-    run = _run_config(policy)
+    found = run_config(policy)
+    run = found[1] if found is not None else None
     if (map_arg is None or n_agents is None) and run is None:
         raise ValueError(
             "give --map and --agents (only a ppo:RUN/model.zip saved with its run's "

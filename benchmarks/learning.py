@@ -27,7 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from agents.evaluation.report import mean_ci  # noqa: E402
-from agents.strategies import make_policy, run_episode  # noqa: E402
+from agents.strategies import Policy, make_policy, run_episode  # noqa: E402
+from agents.strategies.learned import ModelPolicy  # noqa: E402
 from topo_base.atomic import atomic_write_text  # noqa: E402
 from topo_gym.env import TopoPatrolEnv  # noqa: E402
 from topo_gym.maps import resolve  # noqa: E402
@@ -62,23 +63,10 @@ PPO = dict(
 )
 
 
-def agi_of_model(model, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
-    """Mean AGI of the deterministic masked policy over episodes from ``seeds``."""
+def mean_agi(policy: Policy, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
+    """Mean AGI of ``policy`` over episodes from ``seeds``."""
     env = TopoPatrolEnv(source, n_agents=n_agents, horizon=horizon, keep_log=False)
-    out = []
-    for seed in seeds:
-        obs, info = env.reset(seed=seed)
-        truncated = False
-        while not truncated:
-            action, _ = model.predict(obs, action_masks=info["action_mask"], deterministic=True)
-            obs, _, _, truncated, info = env.step(int(action))
-        out.append(info["metrics"]["agi"])
-    return float(np.mean(out))
-
-
-def agi_of_strategy(name: str, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
-    env = TopoPatrolEnv(source, n_agents=n_agents, horizon=horizon, keep_log=False)
-    return float(np.mean([run_episode(env, make_policy(name), s)["agi"] for s in seeds]))
+    return float(np.mean([run_episode(env, policy, s)["agi"] for s in seeds]))
 
 
 def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
@@ -128,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     source = resolve(args.map)
     eval_seeds = list(range(args.eval_seeds))
     load_start = os.getloadavg()[0]
-    cr = agi_of_strategy("CR", source, args.agents, args.horizon, eval_seeds)
+    cr = mean_agi(make_policy("CR"), source, args.agents, args.horizon, eval_seeds)
     rows = []
     chosen = VARIANTS if not args.only else [VARIANTS[k] for k in args.only]
     for v in chosen:
@@ -137,7 +125,8 @@ def main(argv: list[str] | None = None) -> int:
             model, wall = train_variant(
                 v, source, args.agents, args.horizon, args.steps, seed, args.envs
             )
-            agis.append(agi_of_model(model, source, args.agents, args.horizon, eval_seeds))
+            played = ModelPolicy(model)  # deterministic masked actions, as ppo:model.zip
+            agis.append(mean_agi(played, source, args.agents, args.horizon, eval_seeds))
             walls.append(wall)
             print(f"{v.name}, seed {seed}: AGI {agis[-1]:.1f} s, {wall:.0f} s", flush=True)
         mean, half = mean_ci(agis)

@@ -25,7 +25,12 @@ KERNELS = (_thin, _remove_clusters, _walk_chains)
 
 def compiled_kernels() -> list[str]:
     """Names of the kernels this process compiled rather than loaded from the cache."""
-    return [k.py_func.__name__ for k in KERNELS if sum(k.stats.cache_misses.values())]
+    return compiled_among(KERNELS)
+
+
+def compiled_among(kernels) -> list[str]:
+    """Names of those numba ``kernels`` this process compiled rather than loaded."""
+    return [k.py_func.__name__ for k in kernels if sum(k.stats.cache_misses.values())]
 
 
 def _tiny_map() -> np.ndarray:

@@ -26,6 +26,19 @@ class MapSource:
     classes: np.ndarray | None
 
 
+def reads_as_file(text: str, other_suffixes: tuple[str, ...] = ()) -> bool:
+    """Whether a map argument reads as a file's path, not a map's name: it has a folder
+    in it, or a map or graph file suffix (or one of ``other_suffixes``)."""
+    suffix = Path(text).suffix.lower()
+    return os.sep in text or suffix in (*GRAPH_SUFFIXES, *MAP_SUFFIXES, *other_suffixes)
+
+
+def reads_as_name(text: str, other_suffixes: tuple[str, ...] = ()) -> bool:
+    """Whether a map argument reads as a name: a bundled map's, or no file's path
+    (:func:`reads_as_file`; a misspelt name then gets the env's did-you-mean)."""
+    return text in bundled_names() or not reads_as_file(text, other_suffixes)
+
+
 def resolve(map_arg: str | os.PathLike | TopoGraph | MapSource | None = None) -> MapSource:
     """Load ``map_arg``: None (the bundled default), a bundled name, a ROS YAML or image
     (extracted on the fly), a ``.graph``/``.json`` file, a TopoGraph, or a MapSource
@@ -49,7 +62,7 @@ def resolve(map_arg: str | os.PathLike | TopoGraph | MapSource | None = None) ->
     path = Path(text)
     suffix = path.suffix.lower()
     if not path.exists():
-        if suffix in GRAPH_SUFFIXES or suffix in MAP_SUFFIXES or os.sep in text:
+        if reads_as_file(text):
             raise ValueError(f"map: {path}: no such file")
         hint = did_you_mean(text, names)
         raise ValueError(f"map: unknown map '{text}'{hint} (bundled maps: {', '.join(names)})")

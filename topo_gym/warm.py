@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 import time
 
+from extraction.warm import compiled_among
 from extraction.warm import warm as warm_extraction
 
 from .algorithms import _farthest_points, _lower_from, distances_from
@@ -26,7 +27,7 @@ def warm() -> tuple[float, list[str]]:
     env.reset(seed=0)  # start="spread": the farthest-points search
     distances_from(env.layout, 0)
     kernels = (_lower_from, _farthest_points)
-    compiled += [k.py_func.__name__ for k in kernels if sum(k.stats.cache_misses.values())]
+    compiled += compiled_among(kernels)
     return time.perf_counter() - start, compiled
 
 

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import os
 import sys
 from pathlib import Path
 
-from extraction.bundled import DEFAULT_MAP, bundled_names
+from agents.training.config import env_grid, env_kwargs, run_config
+from extraction.bundled import DEFAULT_MAP
 from topo_base import data
 from topo_base.cli import Parser, run_main
 from topo_base.config import finite_number, is_integer, read_mapping, unknown_key
-from topo_gym.maps import GRAPH_SUFFIXES, MAP_SUFFIXES
+from topo_gym.maps import reads_as_name
 
 from .grid import DEFAULTS, check_unique, evaluate, map_identity
 
@@ -137,10 +137,7 @@ def relative_to(m: str, folder: Path) -> str:
     if m.startswith(data.PREFIX):
         return data.expand(m)
     candidate = folder / m
-    suffix = Path(m).suffix.lower()
-    is_name = m in bundled_names() or (
-        os.sep not in m and suffix not in (*GRAPH_SUFFIXES, *MAP_SUFFIXES, ".zip")
-    )
+    is_name = reads_as_name(m, other_suffixes=(".zip",))  # ".zip": a ppo: model's path
     if Path(m).is_absolute() or (is_name and not candidate.exists()):
         return m  # a bundled map's name (a misspelt one gets a did-you-mean)
     return str(candidate.resolve())
@@ -153,24 +150,13 @@ def runs_grid(policies: list[str]) -> dict:
     without such a run."""
     grid: dict = {"maps": [], "agents": []}
     for p in policies:
-        config = Path(p[4:]).parent / "config.yaml" if p.startswith("ppo:") else None
-        if config is None or not config.is_file():
+        found = run_config(p)
+        if found is None:
             continue
-        env = read_mapping(config).get("env") or {}
-        if not isinstance(env, dict):
-            raise ValueError(f"{config}: 'env' must be a mapping of key: value, got {env!r}")
-        m, k = env.get("map", DEFAULT_MAP), env.get("n_agents", 1)
-        maps, sizes = (m if isinstance(m, list) else [m]), (k if isinstance(k, list) else [k])
-        if not all(isinstance(v, str) for v in maps) or not all(
-            is_integer(v) and v > 0 for v in sizes
-        ):
-            raise ValueError(
-                f"{config}: env: map must be a name or path (or a list of them) and "
-                "n_agents >= 1 (or a list of team sizes)"
-            )
+        maps, sizes = env_grid(env_kwargs(found[1]["env"]))
         for key, values in (
-            ("maps", [relative_to(v, config.parent) for v in maps]),
-            ("agents", [int(v) for v in sizes]),
+            ("maps", [DEFAULT_MAP if m is None else m for m in maps]),
+            ("agents", [int(k) for k in sizes]),
         ):
             grid[key] += [v for v in values if v not in grid[key]]
     return grid if grid["maps"] else {}

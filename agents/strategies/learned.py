@@ -7,14 +7,29 @@ from pathlib import Path
 from .base import Policy
 
 
-class PPOPolicy(Policy):
-    """``make_policy("ppo", path="model.zip")``: deterministic masked actions of a saved model."""
+class ModelPolicy(Policy):
+    """A MaskablePPO model in memory acting as a policy: its masked actions,
+    deterministic unless told otherwise (a model being trained, or a loaded one)."""
 
     name = "ppo"
     communicates = True  # its observation carries the shared idleness
 
-    def __init__(self, path: str | None = None, deterministic: bool = True):
+    def __init__(self, model, deterministic: bool = True):
         super().__init__()
+        self.model = model
+        self.deterministic = deterministic
+
+    def act(self, obs: dict, info: dict) -> int:
+        action, _ = self.model.predict(
+            obs, action_masks=info["action_mask"], deterministic=self.deterministic
+        )
+        return int(action)
+
+
+class PPOPolicy(ModelPolicy):
+    """``make_policy("ppo", path="model.zip")``: deterministic masked actions of a saved model."""
+
+    def __init__(self, path: str | None = None, deterministic: bool = True):
         if not path:
             raise ValueError("ppo: give a saved MaskablePPO model, e.g. ppo:runs/NAME/model.zip")
         self.path = Path(path)
@@ -27,10 +42,10 @@ class PPOPolicy(Policy):
                 "ppo policies need sb3-contrib: pip install 'topopatrol[train]'"
             ) from exc
         try:
-            self.model = MaskablePPO.load(str(self.path), device="cpu")
+            model = MaskablePPO.load(str(self.path), device="cpu")
         except Exception as exc:  # a zip that is not a model: zipfile, pickle, key errors
             raise ValueError(f"ppo: {self.path}: not a MaskablePPO model ({exc})") from None
-        self.deterministic = deterministic
+        super().__init__(model, deterministic)
         spaces = getattr(self.model.observation_space, "spaces", {})
         # the env's observation="global" adds every vertex's idleness
         self.observation = "global" if "idleness" in spaces else "local"
@@ -55,9 +70,3 @@ class PPOPolicy(Policy):
                 f"ppo: {self.path} was trained on other observations than {where} gives "
                 f"(model vs env: {shown})"
             )
-
-    def act(self, obs: dict, info: dict) -> int:
-        action, _ = self.model.predict(
-            obs, action_masks=info["action_mask"], deterministic=self.deterministic
-        )
-        return int(action)

@@ -18,10 +18,11 @@ from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
+from agents.strategies.learned import ModelPolicy
 from topo_base.atomic import atomic_write_many
 from topo_gym.env import TopoPatrolEnv
 
-from .scores import LiveModel, mean_metrics, score
+from .scores import mean_metrics, score
 
 #: episodes the console statistics average over (the newest ones)
 STATS_WINDOW = 20
@@ -127,7 +128,7 @@ def best_model_callback(
 
         def _evaluate(self) -> None:
             steps = self.model.num_timesteps
-            policy = LiveModel(self.model)
+            policy = ModelPolicy(self.model)
             pairs = [mean_metrics(score(e, policy, seeds), "agi") for e in envs]
             agi = sum(pairs) / len(pairs)  # as many episodes of each pair
             self.scored_at = steps

@@ -27,13 +27,11 @@ evaluations and the report score every pair (:func:`env_grid`, :func:`is_mixture
 from __future__ import annotations
 
 import inspect
-import os
 import re
 from pathlib import Path
 
 from agents.seeds import EVALUATION_SEEDS, VALIDATION_BASE
 from agents.strategies import POLICIES
-from extraction.bundled import bundled_names
 from topo_base import data
 from topo_base.config import (
     did_you_mean,
@@ -42,7 +40,7 @@ from topo_base.config import (
     read_mapping,
     unknown_key,
 )
-from topo_gym.maps import GRAPH_SUFFIXES, MAP_SUFFIXES
+from topo_gym.maps import reads_as_name
 
 from .overrides import apply_overrides, env_arguments
 
@@ -251,6 +249,16 @@ def load_config(path: str | Path, overrides: dict | None = None) -> dict:
     return _resolved(apply_overrides(doc, overrides or {}, _blocks()), where, path.parent)
 
 
+def run_config(policy: str) -> tuple[Path, dict] | None:
+    """The config of the run a ``ppo:PATH`` model was saved in (``config.yaml`` in its
+    folder), loaded and checked, with its file; None for a strategy or a model saved
+    without one."""
+    if not policy.startswith("ppo:"):
+        return None
+    path = Path(policy[len("ppo:") :]).parent / "config.yaml"
+    return (path, load_config(path)) if path.is_file() else None
+
+
 def config_for_map(
     map_arg: str | list[str], n_agents: int | list[int], overrides: dict | None = None
 ) -> dict:
@@ -294,18 +302,9 @@ def _path_from(key: str, text, folder: Path):
     if not isinstance(text, str) or text.startswith(data.PREFIX) or Path(text).is_absolute():
         return text
     candidate = folder / text
-    if key == "map" and not candidate.exists() and _is_name(text):
+    if key == "map" and not candidate.exists() and reads_as_name(text):
         return text  # a bundled map's name (or a misspelt one: the env has a did-you-mean)
     return str(candidate.resolve())
-
-
-def _is_name(text: str) -> bool:
-    """Whether a map argument reads as a name: a bundled map's, or no folder and no map
-    or graph file suffix."""
-    suffix = Path(text).suffix.lower()
-    return text in bundled_names() or (
-        os.sep not in text and suffix not in (*GRAPH_SUFFIXES, *MAP_SUFFIXES)
-    )
 
 
 def env_kwargs(env: dict) -> dict:

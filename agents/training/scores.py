@@ -19,7 +19,6 @@ __all__ = [
     "REPORT_BASE",
     "TRAINING_BASE",
     "VALIDATION_BASE",
-    "LiveModel",
     "eval_envs",
     "make_eval_env",
     "mean_metrics",
@@ -62,22 +61,6 @@ def eval_envs(env: dict, sources: list[MapSource]) -> list[TopoPatrolEnv]:
     (``sources``: its maps, resolved, in order), map by map, team sizes in order."""
     _, sizes = env_grid(env)
     return [make_eval_env(env, s, n_agents=k) for s in sources for k in sizes]
-
-
-class LiveModel(Policy):
-    """A MaskablePPO model being trained, acting as a policy: deterministic masked
-    actions (what ``ppo:model.zip`` does once saved)."""
-
-    name = "ppo"
-    communicates = True
-
-    def __init__(self, model):
-        super().__init__()
-        self.model = model
-
-    def act(self, obs: dict, info: dict) -> int:
-        action, _ = self.model.predict(obs, action_masks=info["action_mask"], deterministic=True)
-        return int(action)
 
 
 def score(env: TopoPatrolEnv, policy: Policy, seeds: list[int]) -> list[dict]:
