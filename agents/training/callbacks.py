@@ -8,10 +8,15 @@ disjoint from training's) on every (map, team size) pair of the run, every
 ``eval_every`` steps and once more when training ends; a lower mean AGI (over every
 pair's episodes) than the best so far saves ``best_model.zip`` and ``best_model.json``
 (its steps, AGI and seeds, and each pair's AGI), which a resumed run starts from.
+Every evaluation also adds a row to ``evaluations.csv`` (:data:`CURVE_COLUMNS`: steps,
+training seconds so far, mean AGI, then one column per pair), the run's learning curve
+(:func:`read_curve`); a resumed run keeps the rows before its first step.
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import time
 from collections import deque
@@ -27,7 +32,17 @@ from .scores import mean_metrics, score
 #: episodes the console statistics average over (the newest ones)
 STATS_WINDOW = 20
 
-__all__ = ["STATS_WINDOW", "best_model_callback", "episode_stats_callback", "read_best"]
+#: the first columns of evaluations.csv (the per-pair AGI columns follow, ``agi:MAP:K``)
+CURVE_COLUMNS = ("steps", "wall_s", "agi")
+
+__all__ = [
+    "CURVE_COLUMNS",
+    "STATS_WINDOW",
+    "best_model_callback",
+    "episode_stats_callback",
+    "read_best",
+    "read_curve",
+]
 
 
 def _say(message: str) -> None:
@@ -88,6 +103,28 @@ def read_best(path: Path) -> dict | None:
     return record
 
 
+def read_curve(path: Path) -> list[dict[str, float]]:
+    """The rows of an ``evaluations.csv`` (each column as a float), [] if it is missing;
+    ValueError naming the file if a row is not numbers."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        return []
+    try:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(io.StringIO(text))]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: not a learning curve of topo-train ({exc})") from None
+
+
+def _curve_text(rows: list[dict[str, float]], columns: list[str]) -> str:
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: (int(v) if k == "steps" else round(v, 3)) for k, v in row.items()})
+    return out.getvalue()
+
+
 def best_model_callback(
     env: TopoPatrolEnv | list[TopoPatrolEnv],
     seeds: list[int],
@@ -104,7 +141,9 @@ def best_model_callback(
     from stable_baselines3.common.callbacks import BaseCallback
 
     record_path = folder / "best_model.json"
+    curve_path = folder / "evaluations.csv"
     envs = env if isinstance(env, list) else [env]
+    columns = [*CURVE_COLUMNS, *(f"agi:{e.map_name}:{e.n_agents}" for e in envs)]
 
     class BestModel(BaseCallback):
         def __init__(self):
@@ -115,6 +154,14 @@ def best_model_callback(
 
         def _on_training_start(self) -> None:
             self.next_at = (self.model.num_timesteps // every + 1) * every
+            start = self.model.num_timesteps
+            try:
+                self.curve = [r for r in read_curve(curve_path) if r["steps"] <= start]
+            except ValueError:
+                self.curve = []  # not ours to read: started again from this session
+            if self.curve and set(self.curve[0]) != set(columns):
+                self.curve = []
+            self.wall0 = (self.curve[-1]["wall_s"] if self.curve else 0.0) - time.perf_counter()
 
         def _on_step(self) -> bool:
             if self.model.num_timesteps >= self.next_at:
@@ -132,6 +179,9 @@ def best_model_callback(
             pairs = [mean_metrics(score(e, policy, seeds), "agi") for e in envs]
             agi = sum(pairs) / len(pairs)  # as many episodes of each pair
             self.scored_at = steps
+            wall = self.wall0 + time.perf_counter()
+            self.curve.append(dict(zip(columns, [steps, wall, agi, *pairs], strict=True)))
+            curve = _curve_text(self.curve, columns).encode()
             self.logger.record("eval/agi_mean", agi)
             line = (
                 f"evaluation at {steps} steps: mean AGI {agi:.1f} s on "
@@ -149,11 +199,16 @@ def best_model_callback(
                 record = (json.dumps(best, indent=2) + "\n").encode()
                 zip_path = folder / "best_model.zip"
                 atomic_write_many(
-                    [(zip_path, serialise(self.model, zip_path)), (record_path, record)]
+                    [
+                        (zip_path, serialise(self.model, zip_path)),
+                        (record_path, record),
+                        (curve_path, curve),
+                    ]
                 )
                 self.best = best
                 line += ", the best yet: saved best_model.zip"
             else:
+                atomic_write_many([(curve_path, curve)])
                 line += f" (best {self.best['agi']:.1f} s at {self.best['steps']} steps)"
             say(line)
 

@@ -22,6 +22,8 @@ made). :func:`config_for_map` builds the same config for ``topo-train --map M
 than one (map, team size) pair the training envs are TopoPatrolMix-v0
 (:class:`topo_gym.mixture.PatrolMixture`, a pair drawn at each reset) and the
 evaluations and the report score every pair (:func:`env_grid`, :func:`is_mixture`).
+A ``floors`` block instead of ``env.map`` trains on generated floors and scores on
+further ones (:mod:`agents.training.floors`).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ from topo_base.config import (
 )
 from topo_gym.maps import reads_as_name
 
+from .floors import FLOOR_KEYS, check_floors
 from .overrides import apply_overrides, env_arguments
 
 DEFAULTS = {
@@ -76,7 +79,7 @@ PPO_DEFAULTS = {
     "ent_coef": 0.01,
     "clip_range": 0.2,
 }
-TOP_KEYS = ("defaults", "env", "ppo", "description")
+TOP_KEYS = ("defaults", "env", "ppo", "floors", "description")
 #: MaskablePPO arguments topo-train sets itself, so a config may not.
 SET_BY_TRAIN = ("env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
 #: policy_kwargs.activation_fn names -> torch.nn class names
@@ -368,6 +371,7 @@ def _blocks() -> dict:
         "defaults": tuple(DEFAULTS),
         "env": env_arguments(),
         "ppo": ppo_arguments(),
+        "floors": FLOOR_KEYS,
         "description": False,
     }
 
@@ -395,12 +399,13 @@ def _resolved(doc: dict, where: str, folder: Path) -> dict:
         if key not in env_arguments():
             raise unknown_key(f"{where}: env", key, env_arguments())
     env = _check_lists(env, where)
-    return {
-        "description": description,
-        "defaults": defaults,
-        "env": env_paths(env, folder),
-        "ppo": ppo,
-    }
+    out = {"description": description, "defaults": defaults, "env": env_paths(env, folder)}
+    if doc.get("floors") is not None:
+        if "map" in env:
+            raise ValueError(f"{where}: env: map and floors both give the training maps; keep one")
+        out["floors"] = check_floors(doc["floors"], where, folder)
+    out["ppo"] = ppo
+    return out
 
 
 def policy_arguments(ppo: dict) -> dict:

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import re
 import sys
 import time
@@ -56,7 +57,8 @@ from topo_base.config import read_mapping
 from topo_gym.maps import MapSource, resolve
 
 from .callbacks import best_model_callback, episode_stats_callback, read_best
-from .config import DEFAULTS, env_grid, env_kwargs, is_mixture, load_config, policy_arguments
+from .config import DEFAULTS, env_grid, env_kwargs, load_config, policy_arguments
+from .floors import floor_sources
 from .report import write_report
 from .scores import eval_envs, training_seeds, validation_seeds
 
@@ -70,20 +72,32 @@ __all__ = [
 ]
 
 
+def map_sources(cfg: dict, say=print) -> tuple[list[MapSource], list[MapSource]]:
+    """The resolved maps a checked config trains on and those its evaluations and report
+    score: the ``env.map`` list both times, or the ``floors`` block's training and
+    validation floors (:mod:`agents.training.floors`)."""
+    if cfg.get("floors") is not None:
+        return floor_sources(cfg["floors"], say)
+    sources = [resolve(m) for m in env_grid(env_kwargs(cfg["env"]))[0]]
+    return sources, sources
+
+
 def _make_env(env: dict, seed: int, source: MapSource | list[MapSource] | None = None):
     """A thunk making one monitored training env of a checked ``env`` block, on the
-    resolved map(s) ``source`` if given (a list: the block's maps, in order); a block of
-    several (map, team size) pairs makes a TopoPatrolMix-v0 (a pair drawn at each
+    resolved map(s) ``source`` if given (a list: the block's maps, in order); several
+    (map, team size) pairs make a TopoPatrolMix-v0 (a pair drawn at each
     reset). Training reads no visit log, so the env keeps only the O(V) state its metrics
     need unless the config's env block says otherwise."""
     kwargs = {"keep_log": False, **env_kwargs(env)}
     sources = source if isinstance(source, list) else None if source is None else [source]
     env_id = "TopoPatrol-v0"
-    if is_mixture(env):
-        maps, sizes = env_grid(kwargs)
+    maps, sizes = env_grid(kwargs)
+    if sources is not None:
+        maps = sources
+    if len(maps) * len(sizes) > 1:
         kwargs.pop("map", None)
         kwargs["n_agents"] = sizes
-        kwargs["maps"] = sources if sources is not None else maps
+        kwargs["maps"] = maps
         env_id = "TopoPatrolMix-v0"
     elif sources is not None:
         kwargs["map"] = sources[0]
@@ -105,7 +119,7 @@ _OUTPUTS = (
     (
         "",
         r"model\.zip|config\.yaml|best_model\.zip|best_model\.json|README\.md|scores\.md"
-        r"|report\.json|graph\.png|team\.gif",
+        r"|report\.json|graph\.png|team\.gif|evaluations\.csv",
     ),
     ("checkpoints", r"model_\d+_steps\.zip"),
 )
@@ -240,7 +254,7 @@ def _changes(cfg: dict, saved: dict) -> list[str]:
     """Dotted keys whose values differ between ``cfg`` and the run's ``saved`` config (a
     default the saved config lacks, written by an older version, is its default)."""
     out = []
-    for block in ("defaults", "env", "ppo"):
+    for block in ("defaults", "env", "ppo", "floors"):
         new, old = cfg.get(block) or {}, dict(saved.get(block) or {})
         if block == "defaults":
             old = {**DEFAULTS, **old}
@@ -279,7 +293,7 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
 
     d = cfg["defaults"]
     try:  # each map is resolved once; the env arguments checked by making one env
-        sources = [resolve(m) for m in env_grid(env_kwargs(cfg["env"]))[0]]
+        sources, scored = map_sources(cfg, lambda m: print(f"topo-train: {m}", flush=True))
         _make_env(cfg["env"], training_seeds(d)[0], sources)().close()
     except ValueError as exc:
         raise ValueError(f"{where}: env: {exc}") from None
@@ -320,21 +334,21 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
     vec_cls = SubprocVecEnv if d["vec_env"] == "subproc" else DummyVecEnv
     venv = vec_cls([_make_env(cfg["env"], seed, sources) for seed in training_seeds(d)])
     try:
-        model, session = _learn(SemiMDPMaskablePPO, cfg, where, run_dir, venv, sources, checkpoint)
+        model, session = _learn(SemiMDPMaskablePPO, cfg, where, run_dir, venv, scored, checkpoint)
     finally:
         try:
             venv.close()
         except (OSError, EOFError):  # subprocess workers already gone (Ctrl-C reaches them too)
             pass
-    write_report(run_dir, cfg, sources, session, read_best(run_dir / "best_model.json"))
+    write_report(run_dir, cfg, scored, session, read_best(run_dir / "best_model.json"))
     return model
 
 
 def _learn(
     MaskablePPO, cfg: dict, where: str, run_dir: Path, venv, sources: list[MapSource], checkpoint
 ) -> tuple[Path, dict]:
-    """Train and save model.zip; returns its path and the session's {steps_from,
-    steps_to, wall_s}."""
+    """Train and save model.zip (evaluations on the maps ``sources``); returns its path
+    and the session's {steps_from, steps_to, wall_s}."""
     d = cfg["defaults"]
     if checkpoint is not None:
         try:
@@ -380,7 +394,7 @@ def _learn(
         episode_stats_callback(d["total_timesteps"]),
         best_model_callback(envs, validation_seeds(d), d["eval_every"], run_dir, _model_bytes),
     ]
-    t0 = time.perf_counter()
+    t0, load0 = time.perf_counter(), os.getloadavg()[0]
     try:
         model.learn(
             remaining,
@@ -406,7 +420,13 @@ def _learn(
             env.close()
     wall = time.perf_counter() - t0
     _save_model(model, out)
-    return out, {"steps_from": start, "steps_to": model.num_timesteps, "wall_s": round(wall, 3)}
+    load = [round(load0, 2), round(os.getloadavg()[0], 2)]  # the 1-minute load average
+    return out, {
+        "steps_from": start,
+        "steps_to": model.num_timesteps,
+        "wall_s": round(wall, 3),
+        "load_average": load,
+    }
 
 
 class Interrupted(Exception):

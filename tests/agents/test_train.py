@@ -129,9 +129,11 @@ def test_configs_in_the_repo_load():
     from pathlib import Path
 
     folder = Path(__file__).resolve().parents[2] / "configs" / "train"
-    names = ("default.yaml", "office_2agents.yaml")  # the training configs
-    assert set(names) <= {p.name for p in folder.glob("*.yaml")}
-    for path in (folder / n for n in names):
+    names = {"default.yaml", "office_2agents.yaml", "generalist.yaml"}  # and the models'
+    assert names | {f"{m}.yaml" for m in ("office", "cumberland", "example", "grid")} <= {
+        p.name for p in folder.glob("*.yaml")
+    }
+    for path in sorted(folder.glob("*.yaml")):
         doc = yaml.safe_load(path.read_text())
         cfg = load_config(path)
         assert cfg["env"] == doc["env"] and cfg["description"] == doc["description"]
