@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 TORCH_SPEC ?= torch==2.13.0
 DEMO_OUT ?= out/demo
 
-.PHONY: demo test lint format figures gallery bench maps graphs baselines clean need-data
+.PHONY: demo test lint format figures gallery bench maps graphs baselines study train-all clean need-data
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -18,16 +18,23 @@ $(VENV)/.core: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m topo_gym.warm
 	touch $@
 
+# what loading and training an SB3 model needs (the train extra), torch pinned first
+$(VENV)/.train: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q "$(TORCH_SPEC)"
+	$(BIN)/pip install -q -e ".[train]"
+	$(BIN)/python -m topo_gym.warm
+	touch $(VENV)/.core $@
+
 $(VENV)/.dev: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q "$(TORCH_SPEC)"
 	$(BIN)/pip install -q -e ".[dev,train,plots,ray]"
 	$(BIN)/python -m topo_gym.warm
-	touch $(VENV)/.core $@
+	touch $(VENV)/.core $(VENV)/.train $@
 
-demo: $(VENV)/.core
-	mkdir -p $(DEMO_OUT)
-	$(BIN)/topo-extract office -o $(DEMO_OUT)/office.graph --json $(DEMO_OUT)/office.json --png $(DEMO_OUT)/office.png
-	$(BIN)/python -m topo_gym.demo --map office --agents 2 --horizon 300 -o $(DEMO_OUT)
+# extract the office map, evaluate every strategy and models/generalist.zip on it, record
+# the learned team, write $(DEMO_OUT)/report.md (agents/demo.py)
+demo: $(VENV)/.train
+	$(BIN)/python -m agents.demo -o $(DEMO_OUT)
 
 test: $(VENV)/.dev
 	$(BIN)/ruff check .
@@ -79,6 +86,21 @@ baselines: $(VENV)/.dev need-data graphs
 	$(BIN)/topo-eval --config configs/eval/patrolling_sim.yaml -o out/eval/patrolling_sim --resume
 	$(BIN)/topo-eval --config configs/eval/extracted.yaml -o out/eval/extracted --resume
 	$(BIN)/python -m agents.evaluation.publish out/eval/patrolling_sim --compare out/eval/extracted -o docs/baselines.md
+
+# The learned-vs-heuristic study of the committed models/*.zip (make train-all trains them):
+# runs in out/study (resumed), then docs/results.md and docs/results/*.png
+study: $(VENV)/.dev need-data
+	TOPOPATROL_DATA=$(DATA) $(BIN)/python -m agents.study
+
+# Retrain every committed model from its config (configs/train/NAME.yaml) and publish it
+# into models/ (NAME.zip, .yaml, .csv, .json; models/README.md): out/train/NAME
+MODELS := office cumberland example grid generalist
+train-all: $(VENV)/.dev need-data
+	for m in $(MODELS); do \
+	  rm -rf out/train/$$m; \
+	  TOPOPATROL_DATA=$(DATA) $(BIN)/topo-train configs/train/$$m.yaml -o out/train/$$m || exit 1; \
+	  $(BIN)/python -m agents.training.models out/train/$$m $$m || exit 1; \
+	done
 
 # Regenerate the bundled maps and their graphs
 maps: $(VENV)/.core

@@ -9,7 +9,14 @@ episode starts from an evaluated start (the evaluation seeds are 0..N-1, as topo
 each seed's AGI the mean over the evaluation seeds; ratio to CR; wall time per run)::
 
     python benchmarks/learning.py -o docs/learning.md            # the recorded experiment
+    python benchmarks/learning.py --map cycle --agents 1 --horizon 160 --steps 16384 \
+        --n-steps 128 --batch-size 128 --append -o docs/learning.md   # its second part
     python benchmarks/learning.py --steps 3000 --seeds 1 --eval-seeds 2 -o /tmp/l.md  # smoke
+
+``--map cycle`` is a 5-cycle of unequal edges (2, 3, 3, 5 and 3 s): one agent going
+round it is optimal (every closed walk through all five vertices is at least a lap),
+so the table also gives each variant's ratio to that optimum, measured in the env.
+``--append`` adds the table to the output as a section instead of replacing it.
 """
 
 from __future__ import annotations
@@ -63,6 +70,34 @@ PPO = dict(
 )
 
 
+#: the 5-cycle of ``--map cycle`` (pixel corners at 0.1 m/px; edges 20, 30, 30, 50, 30 px)
+CYCLE = [(10, 10), (30, 10), (60, 10), (60, 40), (10, 40)]
+
+
+def cycle_graph():
+    """The graph of ``--map cycle``."""
+    from extraction.graph import MapInfo, build_graph, pixel_line
+
+    n = len(CYCLE)
+    edges = [(i, (i + 1) % n, pixel_line(CYCLE[i], CYCLE[(i + 1) % n])) for i in range(n)]
+    return build_graph(CYCLE, edges, MapInfo(120, 120, 0.1))
+
+
+class RoundTheCycle(Policy):
+    """Each agent to the next vertex of the cycle (the optimum on ``--map cycle``)."""
+
+    name = "round"
+
+    def reset(self, env, seed: int) -> None:
+        super().reset(env, seed)
+        self.env = env
+
+    def act(self, obs: dict, info: dict) -> int:
+        layout = self.env.unwrapped.layout
+        v = int(self.env.unwrapped.sim.position[info["agent"]])
+        return layout.slot_neighbor[v].index((v + 1) % layout.n_vertices)
+
+
 def mean_agi(policy: Policy, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
     """Mean AGI of ``policy`` over episodes from ``seeds``."""
     env = TopoPatrolEnv(source, n_agents=n_agents, horizon=horizon, keep_log=False)
@@ -108,15 +143,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--eval-seeds", type=int, default=10, help="evaluation seeds 0..N-1")
     ap.add_argument("--envs", type=int, default=4, help="envs per run (default 4)")
     ap.add_argument("--only", type=int, nargs="*", help="variant indices to run")
+    ap.add_argument("--n-steps", type=int, default=PPO["n_steps"], help="PPO's rollout per env")
+    ap.add_argument("--batch-size", type=int, default=PPO["batch_size"])
+    ap.add_argument("--append", action="store_true", help="add a section to the output")
     ap.add_argument("-o", "--output", type=Path, required=True)
     args = ap.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
-    source = resolve(args.map)
+    PPO.update(n_steps=args.n_steps, batch_size=args.batch_size)
+    source = resolve(cycle_graph() if args.map == "cycle" else args.map)
     eval_seeds = list(range(args.eval_seeds))
     load_start = os.getloadavg()[0]
     cr = mean_agi(make_policy("CR"), source, args.agents, args.horizon, eval_seeds)
+    optimum = None
+    if args.map == "cycle" and args.agents == 1:
+        optimum = mean_agi(RoundTheCycle(), source, 1, args.horizon, eval_seeds)
     rows = []
     chosen = VARIANTS if not args.only else [VARIANTS[k] for k in args.only]
     for v in chosen:
@@ -131,25 +173,36 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{v.name}, seed {seed}: AGI {agis[-1]:.1f} s, {wall:.0f} s", flush=True)
         mean, half = mean_ci(agis)
         rows.append((v, mean, half, agis, float(np.mean(walls))))
+    command = (
+        f"python benchmarks/learning.py --map {args.map} --agents {args.agents} "
+        f"--horizon {args.horizon:g} --steps {args.steps} --seeds {args.seeds} "
+        f"--eval-seeds {args.eval_seeds} --envs {args.envs}"
+    )
+    if (args.n_steps, args.batch_size) != (512, 256):
+        command += f" --n-steps {args.n_steps} --batch-size {args.batch_size}"
+    opt = (
+        f"; going round the cycle, the optimum: AGI {optimum:.1f} s" if optimum is not None else ""
+    )
     lines = [
-        "# The learning formulation",
+        f"## On `{args.map}`" if args.append else "# The learning formulation",
         "",
-        f"`python benchmarks/learning.py --map {args.map} --agents {args.agents} "
-        f"--steps {args.steps} --seeds {args.seeds} --eval-seeds {args.eval_seeds} "
-        f"--envs {args.envs}`: MaskablePPO ({', '.join(f'{k} {v}' for k, v in PPO.items())}) "
+        f"`{command}{' --append' if args.append else ''}`: MaskablePPO ({', '.join(f'{k} {v}' for k, v in PPO.items())}) "
         f"on `{args.map}`, {args.agents} agents, horizon {args.horizon:g} s, "
         f"{args.steps} steps per run, {args.seeds} training seeds, each scored by its "
         f"deterministic policy's mean AGI over evaluation seeds 0..{args.eval_seeds - 1} "
         f"(training envs reset from seeds >= 3,000,000). CR on the same seeds: "
-        f"AGI {cr:.1f} s.",
+        f"AGI {cr:.1f} s{opt}.",
         "",
-        "| variant | AGI (s), mean +- 95 % CI | per seed | ratio to CR | wall per run (s) |",
-        "|---|---|---|---|---|",
+        "| variant | AGI (s), mean +- 95 % CI | per seed | ratio to CR | "
+        + ("ratio to the optimum | " if optimum is not None else "")
+        + "wall per run (s) |",
+        "|---|---|---|---|" + ("---|" if optimum is not None else "") + "---|",
     ]
     for v, mean, half, agis, wall in rows:
+        to_opt = f" {mean / optimum:.2f} |" if optimum is not None else ""
         lines.append(
             f"| {v.name} | {mean:.1f} +- {half:.1f} | {', '.join(f'{a:.1f}' for a in agis)} "
-            f"| {mean / cr:.2f} | {wall:.0f} |"
+            f"| {mean / cr:.2f} |{to_opt} {wall:.0f} |"
         )
     best = min(rows, key=lambda r: r[1])
     lines += [
@@ -160,6 +213,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{os.getloadavg()[0]:.1f} when they ended.",
     ]
     text = "\n".join(lines) + "\n"
+    if args.append and args.output.is_file():
+        text = args.output.read_text().rstrip("\n") + "\n\n" + text
     atomic_write_text(args.output, text)
     print(text)
     return 0

@@ -4,10 +4,10 @@
 description: shared MaskablePPO policy for 1-4 agents on cumberland, local observations
 defaults:
   seed: 0
-  total_timesteps: 800000
+  total_timesteps: 300000
   n_envs: 4
   vec_env: dummy
-  checkpoint_every: 200000
+  checkpoint_every: 100000
   device: cpu
   eval_every: 51200
   eval_episodes: 5
@@ -23,7 +23,7 @@ ppo:
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  gamma: 0.9        # per decision (docs/learning.md)
+  gamma_per_s: 0.98 # per simulated second (docs/learning.md: on a cycle, per decision settles at 1.6x the optimum)
   gae_lambda: 0.95
   ent_coef: 0.01
   clip_range: 0.2
