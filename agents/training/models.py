@@ -48,14 +48,20 @@ def _steps(model_zip: Path) -> int:
         return int(json.loads(z.read("data"))["num_timesteps"])
 
 
-def _pair_scores(report: dict) -> list[dict]:
-    """{map, n_agents, policy: mean AGI} per pair of a run's report.json."""
+def _pair_scores(report: dict, model_file: str) -> list[dict]:
+    """{map, n_agents, agi: {policy: mean AGI}} per pair of a run's report.json; the
+    published model (``model_file``; the report scores best_model.zip only when it is not
+    the final model) is the policy ``model``, the other model left out."""
     blocks = report.get("pairs") or [{"map": None, "n_agents": None, "scores": report["scores"]}]
     out = []
     for b in blocks:
-        means = {
-            p: round(sum(r["agi"] for r in runs) / len(runs), 2) for p, runs in b["scores"].items()
-        }
+        means = {}
+        mine = f"ppo ({model_file})" if f"ppo ({model_file})" in b["scores"] else "ppo (model.zip)"
+        for p, runs in b["scores"].items():
+            if p.startswith("ppo") and p != mine:
+                continue
+            label = "model" if p.startswith("ppo") else p
+            means[label] = round(sum(r["agi"] for r in runs) / len(runs), 2)
         out.append({"map": b.get("map"), "n_agents": b.get("n_agents"), "agi": means})
     return out
 
@@ -96,7 +102,7 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
         "load_average": [s.get("load_average") for s in sessions],
         "best_model": report.get("best_model"),
         "report_seeds": report["seeds"]["report"],
-        "scores": _pair_scores(report),
+        "scores": _pair_scores(report, model.name),
     }
     models.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(models / f"{name}.zip", model.read_bytes())
@@ -140,7 +146,9 @@ def models_table(models: Path = MODELS_DIR) -> str:
         "|---|---|---|---:|---:|---:|---|---|",
     ]
     for path in sorted(models.glob("*.json")):
-        r = json.loads(path.read_text())
+        r = _read_json(path)
+        if not all("model" in pair["agi"] for pair in r.get("scores", [{"agi": {}}])):
+            raise ValueError(f"{path}: a record of an older version; publish its run again")
         maps = r["maps"] if isinstance(r["maps"], str) else ", ".join(r["maps"])
         load = (
             "; ".join(f"{a[0]:.1f}-{a[1]:.1f}" for a in r["load_average"] if a is not None)
@@ -149,12 +157,11 @@ def models_table(models: Path = MODELS_DIR) -> str:
         cells = []
         for pair in r["scores"]:
             agi = pair["agi"]
-            mine = [v for p, v in agi.items() if p.startswith("ppo")]
-            others = {p: v for p, v in agi.items() if not p.startswith("ppo")}
+            others = {p: v for p, v in agi.items() if p != "model"}
             best = min(others, key=others.get)
             where = f"{pair['map']} x {pair['n_agents']}: " if pair["map"] else ""
             cells.append(
-                f"{where}{min(mine):.1f} / {others.get('CR', float('nan')):.1f} / "
+                f"{where}{agi['model']:.1f} / {others.get('CR', float('nan')):.1f} / "
                 f"{others[best]:.1f} ({best})"
             )
         lines.append(

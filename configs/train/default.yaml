@@ -26,7 +26,7 @@ ppo:
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  gamma: 0.9        # per decision; gamma_per_s (per simulated second) did no better there
+  gamma_per_s: 0.98 # per simulated second: as good on office, optimal where per decision is not (docs/learning.md)
   gae_lambda: 0.95
   ent_coef: 0.01
   clip_range: 0.2

@@ -20,7 +20,7 @@ ppo:
   n_steps: 512
   batch_size: 256
   n_epochs: 10
-  gamma: 0.9        # per decision (docs/learning.md)
+  gamma_per_s: 0.98 # per simulated second (docs/learning.md)
   ent_coef: 0.01
   policy_kwargs:
     net_arch: [64, 64]

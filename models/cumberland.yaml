@@ -1,0 +1,31 @@
+# The committed models/cumberland.zip: one MaskablePPO policy for teams of 1 to 4 agents on
+# patrolling_sim's shipped cumberland graph (under the data root: docs/data.md), a team size drawn per episode.
+#   topo-train configs/train/cumberland.yaml -o runs/cumberland      (make train-all: every committed model)
+description: shared MaskablePPO policy for 1-4 agents on cumberland, local observations
+defaults:
+  seed: 0
+  total_timesteps: 300000
+  n_envs: 4
+  vec_env: dummy
+  checkpoint_every: 100000
+  device: cpu
+  eval_every: 51200
+  eval_episodes: 5
+env:
+  map: data:anchors/patrolling_sim/maps/cumberland/cumberland.graph
+  n_agents: [1, 2, 3, 4]
+  horizon: 1800
+  observation: local
+  reward: visit     # docs/learning.md
+ppo:
+  policy: MultiInputPolicy
+  learning_rate: 0.0003
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  gamma_per_s: 0.98 # per simulated second (docs/learning.md: on a cycle, per decision settles at 1.6x the optimum)
+  gae_lambda: 0.95
+  ent_coef: 0.01
+  clip_range: 0.2
+  policy_kwargs:
+    net_arch: [64, 64]
