@@ -47,6 +47,7 @@ class Variant:
     reward: str
     gamma: float  # per decision (used when gamma_per_s is None)
     gamma_per_s: float | None
+    observation: str = "local"
 
 
 VARIANTS = [
@@ -58,6 +59,8 @@ VARIANTS = [
     Variant("visit, gamma 0.98 / s", "visit", 0.99, 0.98),
     Variant("visit, gamma 0.99 / s", "visit", 0.99, 0.99),
     Variant("visit, gamma 0.995 / s", "visit", 0.99, 0.995),
+    # observation features (topo_gym.teammates), with the default reward and discount
+    Variant("visit, gamma 0.98 / s, teammates", "visit", 0.99, 0.98, "teammates"),
 ]
 
 PPO = dict(
@@ -98,9 +101,13 @@ class RoundTheCycle(Policy):
         return layout.slot_neighbor[v].index((v + 1) % layout.n_vertices)
 
 
-def mean_agi(policy: Policy, source, n_agents: int, horizon: float, seeds: list[int]) -> float:
+def mean_agi(
+    policy: Policy, source, n_agents: int, horizon: float, seeds: list[int], observation="local"
+) -> float:
     """Mean AGI of ``policy`` over episodes from ``seeds``."""
-    env = TopoPatrolEnv(source, n_agents=n_agents, horizon=horizon, keep_log=False)
+    env = TopoPatrolEnv(
+        source, n_agents=n_agents, horizon=horizon, keep_log=False, observation=observation
+    )
     return float(np.mean([run_episode(env, policy, s)["agi"] for s in seeds]))
 
 
@@ -112,7 +119,12 @@ def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
 
     def make():
         return TopoPatrolEnv(
-            source, n_agents=n_agents, horizon=horizon, reward=v.reward, keep_log=False
+            source,
+            n_agents=n_agents,
+            horizon=horizon,
+            reward=v.reward,
+            keep_log=False,
+            observation=v.observation,
         )
 
     seeds = training_seeds({"seed": 100 * seed, "n_envs": n_envs})
@@ -168,7 +180,9 @@ def main(argv: list[str] | None = None) -> int:
                 v, source, args.agents, args.horizon, args.steps, seed, args.envs
             )
             played = ModelPolicy(model)  # deterministic masked actions, as ppo:model.zip
-            agis.append(mean_agi(played, source, args.agents, args.horizon, eval_seeds))
+            agis.append(
+                mean_agi(played, source, args.agents, args.horizon, eval_seeds, v.observation)
+            )
             walls.append(wall)
             print(f"{v.name}, seed {seed}: AGI {agis[-1]:.1f} s, {wall:.0f} s", flush=True)
         mean, half = mean_ci(agis)
@@ -184,7 +198,9 @@ def main(argv: list[str] | None = None) -> int:
         f"; going round the cycle, the optimum: AGI {optimum:.1f} s" if optimum is not None else ""
     )
     lines = [
-        f"## On `{args.map}`" if args.append else "# The learning formulation",
+        f"## On `{args.map}`, {args.agents} agents"
+        if args.append
+        else "# The learning formulation",
         "",
         f"`{command}{' --append' if args.append else ''}`: MaskablePPO ({', '.join(f'{k} {v}' for k, v in PPO.items())}) "
         f"on `{args.map}`, {args.agents} agents, horizon {args.horizon:g} s, "

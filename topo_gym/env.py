@@ -15,6 +15,7 @@ from gymnasium import spaces
 from extraction.graph import DIRECTIONS, TopoGraph
 from topo_base.config import did_you_mean, finite_number, is_integer, unknown_key
 
+from . import teammates
 from .layout import ACTION_RULE, N_SLOTS, Layout, action_index
 from .maps import MapSource, resolve
 from .metrics import compute_metrics, metrics_from_sim
@@ -22,7 +23,7 @@ from .render import EnvRendering
 from .sim import PatrolSim
 from .starts import start_vertices
 
-OBSERVATIONS = ("local", "global")
+OBSERVATIONS = ("local", "global", "teammates")
 #: the most ticks (pixel steps) an episode may last: the clock, the visit log and the
 #: metrics stay exact and bounded (10**10 ticks is 16 years at 0.05 m and 1 m/s)
 MAX_EPISODE_TICKS = 10**10
@@ -62,7 +63,8 @@ class TopoPatrolEnv(gym.Env):
     all edges' travel times (``travel_time`` <= 1); idleness is clipped at
     ``IDLENESS_BOUND`` = 100. The bounds are the same for every map and team.
     ``observation="global"`` adds ``idleness`` (N,), every vertex's idleness,
-    whose size depends on the map.
+    whose size depends on the map; ``"teammates"`` adds ``teammate_time`` (8,),
+    how soon a teammate could reach each neighbour (:mod:`topo_gym.teammates`).
 
     ## Rewards
     ``"visit"`` (default): the idleness of the vertices reached during the step
@@ -93,13 +95,11 @@ class TopoPatrolEnv(gym.Env):
     TopoGraph, or a :class:`~topo_gym.maps.MapSource` resolved once for many envs;
     default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
-    ``observation`` ("local"/"global"), ``reward`` ("visit"/"idleness"),
-    ``illegal_action`` ("nearest"/"raise"), ``render_mode``
-    ("rgb_array"/"ansi"/"human", see :mod:`topo_gym.render`), ``keep_log`` (True:
-    record every visit in ``env.sim.log``, which evaluation's curves and CBLS
-    read; False: keep only the O(V) state the metrics need, with the same
-    figures up to float rounding, for long episodes and training). An episode
-    lasts from one to
+    ``observation`` ("local"/"global"/"teammates"), ``reward`` ("visit"/"idleness"),
+    ``illegal_action`` ("nearest"/"raise"), ``render_mode`` ("rgb_array"/"ansi"/"human",
+    :mod:`topo_gym.render`), ``keep_log`` (True: record every visit in ``env.sim.log``,
+    which evaluation's curves and CBLS read; False: keep only the O(V) state the metrics
+    need, the same figures up to float rounding, for training). An episode lasts from one to
     ``MAX_EPISODE_TICKS`` pixel steps of ``resolution / speed`` seconds.
 
     ## Version History
@@ -235,6 +235,8 @@ class TopoPatrolEnv(gym.Env):
         }
         if self.observation_mode == "global":
             fields["idleness"] = spaces.Box(0.0, IDLENESS_BOUND, (n,), np.float32)
+        elif self.observation_mode == "teammates":
+            fields[teammates.FIELD], self._distances = unit, teammates.distance_matrix(self.layout)
         self.observation_space = spaces.Dict(fields)
         self.action_space = spaces.Discrete(N_SLOTS)
 
@@ -404,6 +406,9 @@ class TopoPatrolEnv(gym.Env):
         obs = {name: buf[sl] for name, sl in self._slices}
         if self.observation_mode == "global":
             obs["idleness"] = np.minimum(sim.idleness_all() * k, bound).astype(np.float32)
+        elif self.observation_mode == "teammates":
+            nb = self.layout.neighbor_array[v]
+            obs[teammates.FIELD] = teammates.teammate_time(self._distances, nb, agent, sim, k)
         return obs
 
     def _info(self, agent: int | None = None) -> dict[str, Any]:

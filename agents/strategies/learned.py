@@ -116,8 +116,14 @@ class PPOPolicy(ModelPolicy):
             raise ValueError(f"ppo: {self.path}: not a MaskablePPO model ({exc})") from None
         super().__init__(model, deterministic)
         spaces = getattr(self.model.observation_space, "spaces", {})
-        # the env's observation="global" adds every vertex's idleness
-        self.observation = "global" if "idleness" in spaces else "local"
+        # the env's observation="global" adds every vertex's idleness, "teammates" theirs
+        self.observation = (
+            "global"
+            if "idleness" in spaces
+            else "teammates"
+            if "teammate_time" in spaces
+            else "local"
+        )
 
     def check_env(self, env, where: str) -> None:
         """ValueError unless ``env``'s observations have the keys, shapes, dtypes and
