@@ -1,4 +1,4 @@
-"""The learning-formulation experiment: reward x discount variants of MaskablePPO.
+"""The learning-formulation experiment: reward x discount x observation variants of MaskablePPO.
 
 Each variant trains one shared policy with :class:`agents.training.semi_mdp.SemiMDPMaskablePPO`
 on one map and team for a fixed number of steps, once per training seed, then plays
@@ -8,9 +8,10 @@ same seeds. Training envs are reset with topo-train's training seeds
 episode starts from an evaluated start (the evaluation seeds are 0..N-1, as topo-eval's). Writes a Markdown table (AGI mean +- 95 % CI over training seeds,
 each seed's AGI the mean over the evaluation seeds; ratio to CR; wall time per run)::
 
-    python benchmarks/learning.py -o docs/learning.md            # the recorded experiment
+    python benchmarks/learning.py --only 0 1 2 3 4 5 6 7 -o docs/learning.md   # reward x discount
     python benchmarks/learning.py --map cycle --agents 1 --horizon 160 --steps 16384 \
-        --n-steps 128 --batch-size 128 --append -o docs/learning.md   # its second part
+        --n-steps 128 --batch-size 128 --only 1 4 5 --append -o docs/learning.md  # unequal edges
+    python benchmarks/learning.py --agents 4 --only 5 8 --append -o docs/learning.md  # teammates
     python benchmarks/learning.py --steps 3000 --seeds 1 --eval-seeds 2 -o /tmp/l.md  # smoke
 
 ``--map cycle`` is a 5-cycle of unequal edges (2, 3, 3, 5 and 3 s): one agent going
@@ -194,6 +195,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     if (args.n_steps, args.batch_size) != (512, 256):
         command += f" --n-steps {args.n_steps} --batch-size {args.batch_size}"
+    if args.only:
+        command += f" --only {' '.join(map(str, args.only))}"
     opt = (
         f"; going round the cycle, the optimum: AGI {optimum:.1f} s" if optimum is not None else ""
     )
