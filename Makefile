@@ -21,7 +21,7 @@ $(VENV)/.core: pyproject.toml | $(BIN)/python
 # what loading and training an SB3 model needs (the train extra), torch pinned first
 $(VENV)/.train: pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -q "$(TORCH_SPEC)"
-	$(BIN)/pip install -q -e ".[train]"
+	$(BIN)/pip install -q -e ".[train,plots]"
 	$(BIN)/python -m topo_gym.warm
 	touch $(VENV)/.core $@
 

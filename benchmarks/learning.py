@@ -173,6 +173,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.map == "cycle" and args.agents == 1:
         optimum = mean_agi(RoundTheCycle(), source, 1, args.horizon, eval_seeds)
     rows = []
+    bad = [k for k in args.only or [] if not 0 <= k < len(VARIANTS)]
+    if bad:
+        ap.error(f"--only {bad[0]}: the variants are 0..{len(VARIANTS) - 1}")
     chosen = VARIANTS if not args.only else [VARIANTS[k] for k in args.only]
     for v in chosen:
         agis, walls = [], []

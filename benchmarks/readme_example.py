@@ -11,6 +11,7 @@ not evaluation seeds); the final ``model.zip`` is reported beside it. Exits 1 if
 should be quiet: a time taken beside other work is indicative only.
 
     python benchmarks/readme_example.py [--seeds 10] [--limit 300] [--keep out/readme_example]
+        [-o docs/readme-example.md]   # the lines printed, as the README quotes them
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 from agents.evaluation.report import mean_ci  # noqa: E402
 from agents.strategies import make_policy, run_episode  # noqa: E402
 from agents.training.config import load_config  # noqa: E402
+from topo_base.atomic import atomic_write_text  # noqa: E402
 from topo_gym.env import TopoPatrolEnv  # noqa: E402
 
 CONFIG = ROOT / "configs" / "train" / "office_2agents.yaml"
@@ -41,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=10, help="evaluation seeds 0..N-1")
     ap.add_argument("--limit", type=float, default=300.0, help="target, wall seconds")
     ap.add_argument("--keep", type=Path, help="run folder to keep (default: a temporary one)")
+    ap.add_argument("-o", "--output", type=Path, help="also write the lines printed here")
     args = ap.parse_args(argv)
     cfg = load_config(CONFIG)
     env = TopoPatrolEnv(
@@ -67,21 +70,31 @@ def main(argv: list[str] | None = None) -> int:
             )
         }
     cr = float(np.mean(scores["CR"]))
+    lines = []
     for name, agis in scores.items():
         mean, half = mean_ci(agis)
-        print(f"{name}: AGI {mean:.1f} +- {half:.1f} s ({mean / cr:.2f} x CR)")
+        lines.append(f"{name}: AGI {mean:.1f} +- {half:.1f} s ({mean / cr:.2f} x CR)")
     ratio = float(np.mean(scores["best_model.zip"])) / cr
     steps = cfg["defaults"]["total_timesteps"]
-    print(
+    lines.append(
         f"{'PASS' if wall <= args.limit else 'FAIL'} time: {wall:.1f} s for {steps} steps "
         f"(<= {args.limit:g} s; 1-minute load average {load0:.1f} before, "
         f"{os.getloadavg()[0]:.1f} after)"
     )
-    print(
+    lines.append(
         f"{'PASS' if ratio <= 0.9 else 'FAIL'} AGI: best_model.zip {ratio:.2f} x CR on office, "
         f"{cfg['env']['n_agents']} agents, {len(seeds)} evaluation seeds, "
         f"horizon {cfg['env']['horizon']} s (<= 0.90)"
     )
+    print("\n".join(lines))
+    if args.output is not None:
+        head = (
+            "# The README's training example\n\n`python benchmarks/readme_example.py"
+            f" --seeds {args.seeds} -o {args.output}`: `topo-train "
+            "configs/train/office_2agents.yaml`, timed, then its models and CR from "
+            f"evaluation seeds 0..{args.seeds - 1}.\n\n```\n"
+        )
+        atomic_write_text(args.output, head + "\n".join(lines) + "\n```\n")
     return 0 if wall <= args.limit and ratio <= 0.9 else 1
 
 

@@ -49,6 +49,6 @@ def teammate_time(
     rest = np.maximum(arrival - sim.tick, 0.0)
     present = neighbours >= 0
     targets = neighbours[present]
-    soonest = (rest[:, None] + D[dest][:, targets]).min(axis=0)
+    soonest = (rest[:, None] + D[np.ix_(dest, targets)]).min(axis=0)
     out[present] = np.minimum(soonest * tick_to_obs, 1.0)
     return out

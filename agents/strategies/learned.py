@@ -3,7 +3,7 @@
 A deterministic policy of the usual shape (a ``MultiInputPolicy`` or ``MlpPolicy``
 whose features are the flattened observation and whose actor is a stack of linear
 layers and activations) acts through :class:`NumpyActor`, the same arithmetic in numpy
-without SB3's per-call overhead (about ten times faster per decision); any other model
+without SB3's per-call overhead (a fraction of its cost per decision); any other model
 acts through ``model.predict``.
 """
 

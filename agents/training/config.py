@@ -74,7 +74,7 @@ PPO_DEFAULTS = {
     "n_steps": 512,
     "batch_size": 256,
     "n_epochs": 10,
-    "gamma": 0.9,  # per decision, with the env's visit reward: docs/learning.md
+    "gamma": 0.9,  # per decision, for a config naming no discount (ours set gamma_per_s)
     "gae_lambda": 0.95,
     "ent_coef": 0.01,
     "clip_range": 0.2,

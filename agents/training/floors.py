@@ -64,9 +64,9 @@ def check_floors(block, where: str, folder: Path) -> dict:
             raise unknown_key(where, key, FLOOR_KEYS)
     out = {**FLOOR_DEFAULTS, **block}
     for key, low in (("count", 1), ("validation", 1), ("first_seed", 0)):
-        value = out.get(key)
-        if not (is_integer(value) and low <= value <= MAX_FLOORS * (1 + (key == "first_seed"))):
-            raise ValueError(f"{where}: {key} must be an integer >= {low}, got {value!r}")
+        value, high = out.get(key), MAX_FLOORS * (1 + (key == "first_seed"))
+        if not (is_integer(value) and low <= value <= high):
+            raise ValueError(f"{where}: {key} must be an integer {low}..{high}, got {value!r}")
     styles = out["styles"]
     if not (isinstance(styles, list) and styles and all(s in STYLES for s in styles)):
         raise ValueError(
@@ -135,8 +135,10 @@ def floor_sources(floors: dict, say=print) -> tuple[list[MapSource], list[MapSou
     except (OSError, ValueError):
         fresh = False
     if not fresh:
-        for old in cache.glob("*.json"):
-            old.unlink()
+        for old in cache.glob("*-*.json"):  # floors only: <style>-<seed>.json
+            style, _, seed = old.stem.rpartition("-")
+            if style in STYLES and seed.isdigit():
+                old.unlink()
         atomic_write_text(stamp_path, json.dumps(stamp, indent=2) + "\n")
     plan = floor_plan(floors)
     missing = [

@@ -20,7 +20,6 @@ written atomically.
 from __future__ import annotations
 
 import json
-import zipfile
 from pathlib import Path
 
 from topo_base.atomic import atomic_write_bytes, atomic_write_text
@@ -41,11 +40,6 @@ def _read_json(path: Path) -> dict:
         raise ValueError(
             f"{path}: cannot read it ({exc}); is it a finished topo-train run?"
         ) from None
-
-
-def _steps(model_zip: Path) -> int:
-    with zipfile.ZipFile(model_zip) as z:
-        return int(json.loads(z.read("data"))["num_timesteps"])
 
 
 def _pair_scores(report: dict, model_file: str) -> list[dict]:
@@ -95,7 +89,7 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
         ),
         "team_sizes": sizes,
         "model_file": model.name,
-        "model_steps": _steps(model),
+        "model_steps": _model_steps(model),
         "trained_steps": steps,
         "wall_s": round(wall, 1),
         "steps_per_s": round(steps / wall, 1) if wall > 0 else None,
@@ -115,15 +109,27 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
     return models / f"{name}.zip"
 
 
+def _model_steps(model: Path) -> int:
+    from .train import saved_steps
+
+    try:
+        return saved_steps(model)
+    except ValueError as exc:
+        raise ValueError(f"{model}: not a readable SB3 model ({exc})") from None
+
+
 def _read_json_yaml(path: Path) -> dict:
     import yaml
 
     try:
-        return yaml.safe_load(path.read_text())
+        doc = yaml.safe_load(path.read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise ValueError(
             f"{path}: cannot read it ({exc}); is it a topo-train run folder?"
         ) from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("env"), dict):
+        raise ValueError(f"{path}: not a topo-train run's config (no env block)")
+    return doc
 
 
 def models_table(models: Path = MODELS_DIR) -> str:
@@ -135,15 +141,18 @@ def models_table(models: Path = MODELS_DIR) -> str:
         "trained by `topo-train` from the config beside it and published by "
         "`python -m agents.training.models RUN NAME` (`make train-all` retrains every one: "
         "`NAME.zip` the model picked on validation seeds, `NAME.yaml` its config, "
-        "`NAME.csv` its learning curve, `NAME.json` this table's row). Wall times are of "
+        "`NAME.csv` its learning curve, `NAME.json` this table's row). The model's steps are "
+        "those of the checkpoint the run's validation picked; wall time and steps/s are over "
+        "the steps trained. Wall times are of "
         "one training process (one thread) on a 2-core machine, with the 1-minute load "
         "average at its start and end. Scores: mean AGI (s) on the run's report seeds "
         "(disjoint from training and validation seeds), horizon as in the config; "
         "the study of every model against all eleven strategies is `make study` "
         "(docs/results.md).",
         "",
-        "| model | maps | team sizes | steps | wall (s) | steps/s | load | AGI: model / CR / best baseline |",
-        "|---|---|---|---:|---:|---:|---|---|",
+        "| model | maps | team sizes | model's steps | steps trained | wall (s) | steps/s | "
+        "load | AGI: model / CR / best baseline |",
+        "|---|---|---|---:|---:|---:|---:|---|---|",
     ]
     for path in sorted(models.glob("*.json")):
         r = _read_json(path)
@@ -166,7 +175,8 @@ def models_table(models: Path = MODELS_DIR) -> str:
             )
         lines.append(
             f"| `{r['name']}.zip` | {maps} | {', '.join(map(str, r['team_sizes']))} | "
-            f"{r['model_steps']} | {r['wall_s']:.0f} | {r['steps_per_s']} | {load} | "
+            f"{r['model_steps']} | {r['trained_steps']} | {r['wall_s']:.0f} | "
+            f"{r['steps_per_s']} | {load} | "
             f"{'<br>'.join(cells)} |"
         )
     return "\n".join(lines) + "\n"

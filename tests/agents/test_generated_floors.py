@@ -31,11 +31,11 @@ def test_floor_plan_skips_the_bundled_seeds_and_alternates_styles():
 @pytest.mark.parametrize(
     "block, words",
     [
-        ({"count": 0}, "floors: count must be an integer >= 1"),
+        ({"count": 0}, "floors: count must be an integer 1..10000"),
         ({"count": 3, "colour": 1}, "floors: unknown key 'colour'"),
         ({"count": 3, "styles": ["barn"]}, "floors: styles must be a non-empty list"),
         ({"count": 3, "scale": [0.5, 1.0]}, "floors: scale must be [low, high]"),
-        ({"count": 3, "validation": 0}, "floors: validation must be an integer >= 1"),
+        ({"count": 3, "validation": 0}, "floors: validation must be an integer 1..10000"),
         ([3], "floors: expected a mapping with 'count'"),
     ],
 )
