@@ -26,6 +26,7 @@ from topo_base.atomic import atomic_write_bytes, atomic_write_text
 from topo_base.cli import Parser, run_main
 
 from .config import env_grid
+from .train import saved_steps
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 CONFIGS_DIR = Path(__file__).resolve().parents[2] / "configs" / "train"
@@ -110,8 +111,6 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
 
 
 def _model_steps(model: Path) -> int:
-    from .train import saved_steps
-
     try:
         return saved_steps(model)
     except ValueError as exc:
