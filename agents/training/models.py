@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from topo_base.atomic import atomic_write_bytes, atomic_write_text
+from topo_base.atomic import atomic_write_many, atomic_write_text
 from topo_base.cli import Parser, run_main
 
 from .config import env_grid
@@ -100,12 +100,17 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
         "scores": _pair_scores(report, model.name),
     }
     models.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(models / f"{name}.zip", model.read_bytes())
-    atomic_write_bytes(models / f"{name}.yaml", config.read_bytes())
+    files = [
+        (models / f"{name}.zip", model.read_bytes()),
+        (models / f"{name}.yaml", config.read_bytes()),
+        (models / f"{name}.json", (json.dumps(record, indent=2) + "\n").encode()),
+    ]
     curve = run_dir / "evaluations.csv"
     if curve.is_file():
-        atomic_write_bytes(models / f"{name}.csv", curve.read_bytes())
-    atomic_write_text(models / f"{name}.json", json.dumps(record, indent=2) + "\n")
+        files.append((models / f"{name}.csv", curve.read_bytes()))
+    else:  # no curve: none of an older model's either
+        (models / f"{name}.csv").unlink(missing_ok=True)
+    atomic_write_many(files)
     atomic_write_text(models / "README.md", models_table(models))
     return models / f"{name}.zip"
 

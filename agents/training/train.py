@@ -292,11 +292,6 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
         raise ImportError(f"topo-train needs {exc.name}: pip install 'topopatrol[train]'") from exc
 
     d = cfg["defaults"]
-    try:  # each map is resolved once; the env arguments checked by making one env
-        sources, scored = map_sources(cfg, lambda m: print(f"topo-train: {m}", flush=True))
-        _make_env(cfg["env"], training_seeds(d)[0], sources)().close()
-    except ValueError as exc:
-        raise ValueError(f"{where}: env: {exc}") from None
     # a run is a model file, readable or not (config.yaml alone: a start cut short)
     held = _model_files(run_dir)
     if not resume and held:
@@ -305,6 +300,13 @@ def train_config(cfg: dict, where: str, run_dir: Path, resume: bool = False) -> 
             f"{run_dir} already holds a run ({shown.relative_to(run_dir)}); "
             "pass --resume or another -o folder"
         )
+    block = "floors" if cfg.get("floors") is not None else "env"
+    try:  # each map is resolved once; the env arguments checked by making one env
+        sources, scored = map_sources(cfg, lambda m: print(f"topo-train: {m}", flush=True))
+        block = "env"
+        _make_env(cfg["env"], training_seeds(d)[0], sources)().close()
+    except ValueError as exc:
+        raise ValueError(f"{where}: {block}: {exc}") from None
     checkpoint = None
     if resume:
         started = (run_dir / "config.yaml").is_file()
