@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 
 from agents.evaluation import report
 from agents.evaluation.grid import evaluate
-from agents.evaluation.report import mean_ci
+from agents.evaluation.report import agents_text, mean_ci
 from agents.evaluation.store import read_done
 from agents.strategies import POLICIES
 from agents.training.callbacks import CURVE_COLUMNS, read_curve
@@ -60,10 +60,6 @@ def cells_of(name: str) -> tuple[tuple[str, ...], tuple[int, ...]]:
     return (SUITE, (1, 2, 4, 8)) if name == GENERALIST else ((name,), (1, 2, 4))
 
 
-def agents_text(k: int) -> str:
-    return f"{k} agent{'s' if k != 1 else ''}"
-
-
 def by_seed(rows: list[dict], m: str, k: int, p: str, metric: str = "agi") -> dict[int, float]:
     """{seed: metric} of policy ``p`` on map ``m`` with ``k`` agents. Rows, here and in the
     pure functions below: {"map" (short name), "n_agents", "policy", "seed", "agi", "wi",
@@ -88,30 +84,8 @@ def table(rows: list[dict], m: str, teams, policies, metric: str) -> list[str]:
     """``metric`` on ``m``: a row per policy, a column per team size, mean ± 95 % CI over
     the seeds, the best mean of a column in bold, † where some vertex was never visited."""
     mine = [r for r in rows if r["map"] == m and r["policy"] in policies]
-    lines = [
-        f"{LABELS[metric]} on {m}: mean ± 95 % CI over {settings_text(mine)}.",
-        "",
-        f"| {LABELS[metric]} | " + " | ".join(agents_text(k) for k in teams) + " |",
-        "|---" * (len(teams) + 1) + "|",
-    ]
-    pairs = [(k, p) for k in teams for p in policies]
-    stats = {c: mean_ci(list(by_seed(mine, m, *c, metric).values())) for c in pairs}
-    best = {
-        k: min((stats[(k, p)][0] for p in policies if stats[(k, p)][0] >= 0), default=0)
-        for k in teams
-    }
-    for p in policies:
-        out = []
-        for k in teams:
-            mu, ci = stats[(k, p)]
-            text = "–" if math.isnan(mu) else f"{mu:.1f} ± {ci:.1f}"
-            text = f"**{text}**" if mu == best[k] else text
-            runs = [r for r in mine if r["n_agents"] == k and r["policy"] == p]
-            out.append(
-                text + (f" {report.NEVER_VISITED_MARK}" if report.never_visited(runs) else "")
-            )
-        lines.append(f"| {p} | " + " | ".join(out) + " |")
-    return [*lines, ""]
+    caption = f"{LABELS[metric]} on {m}: mean ± 95 % CI over {settings_text(mine)}."
+    return [caption, "", *report.metric_table(mine, m, teams, policies, metric, LABELS[metric]), ""]
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,8 @@ import numpy as np
 from topo_base.atomic import atomic_write_text
 from topo_base.cli import Parser, run_main
 
+from .report import agents_text
+
 COORDINATED = ("SEBS", "CBLS", "DTAG", "MSP", "TSP")
 REACTIVE = ("RAND", "CR", "HCR", "HPCC")
 
@@ -116,9 +118,7 @@ def compare_section(rows: list[dict], other: list[dict]) -> list[str]:
     ]
     teams = sorted({int(r["n_agents"]) for r in rows})
     out += [
-        "| map | "
-        + " | ".join(f"{k} agent{'s' if k > 1 else ''}: shipped / ours" for k in teams)
-        + " |",
+        "| map | " + " | ".join(f"{agents_text(k)}: shipped / ours" for k in teams) + " |",
         "|---" * (len(teams) + 1) + "|",
     ]
 

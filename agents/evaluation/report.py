@@ -123,6 +123,39 @@ def never_visited(runs: list[dict]) -> bool:
     return any(float(r.get("never_visited", 0) or 0) > 0 for r in runs)
 
 
+def agents_text(k: int) -> str:
+    """A team size as a column heading: "1 agent", "2 agents"."""
+    return f"{k} agent{'s' if k != 1 else ''}"
+
+
+def metric_table(rows, m, teams, policies, metric: str, label: str) -> list[str]:
+    """The markdown table of ``metric`` on map ``m``: a row per policy, a column per team
+    size, mean and 95 % CI over the cell's runs ("–" without runs), the best mean of a
+    column in bold, † where some vertex was never visited in one of the cell's runs."""
+    lines = [f"| {label} | " + " | ".join(agents_text(k) for k in teams) + " |"]
+    lines.append("|---" * (len(teams) + 1) + "|")
+    cells, marked = {}, set()
+    for p in policies:
+        for k in teams:
+            runs = [r for r in rows if r["map"] == m and r["policy"] == p and r["n_agents"] == k]
+            cells[(p, k)] = mean_ci([r[metric] for r in runs])  # (nan, nan) without runs
+            if never_visited(runs):
+                marked.add((p, k))
+    best = {
+        k: min((cells[(p, k)][0] for p in policies if not np.isnan(cells[(p, k)][0])), default=0)
+        for k in teams
+    }
+    for p in policies:
+        out = []
+        for k in teams:
+            mu, ci = cells[(p, k)]
+            text = "–" if np.isnan(mu) else f"{mu:.1f} ± {ci:.1f}"
+            text = f"**{text}**" if not np.isnan(mu) and mu == best[k] else text
+            out.append(text + (f" {NEVER_VISITED_MARK}" if (p, k) in marked else ""))
+        lines.append(f"| {p} | " + " | ".join(out) + " |")
+    return lines
+
+
 def markdown(rows, maps, teams, policies, bounds, window) -> str:
     """Per map: policies x team sizes, mean and 95 % CI over seeds of AGI and WI; best in
     bold; † where some vertex was never visited in one of the cell's runs."""
@@ -141,33 +174,7 @@ def markdown(rows, maps, teams, policies, bounds, window) -> str:
     for m in maps:
         lines += [f"## {Path(m).stem if ('/' in m or m.endswith('.graph')) else m}", ""]
         for metric, label in (("agi", "AGI (s)"), ("wi", "WI (s)")):
-            header = (
-                "| "
-                + label
-                + " | "
-                + " | ".join(f"{k} agent{'s' if k > 1 else ''}" for k in teams)
-                + " |"
-            )
-            lines += [header, "|---" * (len(teams) + 1) + "|"]
-            cells, marked = {}, set()
-            for p in policies:
-                for k in teams:
-                    runs = [
-                        r for r in rows if r["map"] == m and r["policy"] == p and r["n_agents"] == k
-                    ]
-                    vals = [r[metric] for r in runs]
-                    cells[(p, k)] = mean_ci(vals) if vals else (np.nan, np.nan)
-                    if never_visited(runs):
-                        marked.add((p, k))
-            best = {k: np.nanmin([cells[(p, k)][0] for p in policies]) for k in teams}
-            for p in policies:
-                out = []
-                for k in teams:
-                    mu, ci = cells[(p, k)]
-                    text = "–" if np.isnan(mu) else f"{mu:.1f} ± {ci:.1f}"
-                    text = f"**{text}**" if not np.isnan(mu) and mu == best[k] else text
-                    out.append(text + (f" {NEVER_VISITED_MARK}" if (p, k) in marked else ""))
-                lines.append(f"| {p} | " + " | ".join(out) + " |")
+            lines += metric_table(rows, m, teams, policies, metric, label)
             if metric == "wi" and bounds:
                 out = []
                 for k in teams:
@@ -235,7 +242,7 @@ def plots(out: Path, rows, curves, maps, teams, policies, horizon) -> None:
                 if series:
                     t = np.linspace(horizon / len(series[0]), horizon, len(series[0]))
                     ax.plot(t, np.mean(series, axis=0), label=p)
-            ax.set_title(f"{safe}, {k} agent{'s' if k > 1 else ''}")
+            ax.set_title(f"{safe}, {agents_text(k)}")
             ax.set_xlabel("time (s)")
             ax.set_ylabel("IGI (s)")
         axes[0][-1].legend(fontsize=7)
