@@ -31,7 +31,7 @@ from agents.evaluation.grid import evaluate, policy_of
 from agents.evaluation.report import NEVER_VISITED_MARK, mean_ci, never_visited
 from agents.seeds import EVALUATION_SEEDS
 from agents.strategies import POLICIES
-from agents.training.report import GIF_FPS, GIF_FRAMES, GIF_SIDE
+from agents.training.report import GIF_FRAMES, policy_gif
 from extraction import load_graph
 from extraction.bundled import resolve_map
 from extraction.cli import run as extract_cli
@@ -39,7 +39,6 @@ from extraction.load import load_map
 from topo_base.atomic import atomic_write_text
 from topo_base.cli import Parser, run_main
 from topo_base.config import is_integer, is_number
-from topo_gym.demo import record_gif
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.maps import MapSource
 
@@ -140,9 +139,7 @@ def run_demo(
         observation=player.observation,
         render_mode="rgb_array",
     )
-    gif = record_gif(
-        out / "team.gif", env, 0, frames, player.act, player.reset, fps=GIF_FPS, side=GIF_SIDE
-    )
+    gif = policy_gif(out / "team.gif", env, player, 0, frames)
     env.close()
     say(f"recorded the learned team (seed 0) -> {out / 'team.gif'}")
     labels = {spec: MODEL_LABEL, **{s: s for s in strategies}}

@@ -17,11 +17,10 @@ from pathlib import Path
 
 from agents.evaluation.grid import policy_of
 from agents.training.config import env_kwargs, run_config
-from agents.training.report import GIF_FPS, GIF_FRAMES, GIF_SIDE
+from agents.training.report import GIF_FRAMES, policy_gif
 from agents.training.scores import make_eval_env
 from topo_base.atomic import atomic_write_text
 from topo_base.cli import Parser, run_main
-from topo_gym.demo import record_gif
 from topo_gym.maps import resolve
 
 __all__ = ["enjoy", "main"]
@@ -64,16 +63,7 @@ def enjoy(
     name = "ppo" if policy.startswith("ppo:") else policy
     stem = f"{source.name}-{name}"
     out.mkdir(parents=True, exist_ok=True)
-    metrics = record_gif(
-        out / f"{stem}.gif",
-        env,
-        seed,
-        frames,
-        act=player.act,
-        on_reset=player.reset,
-        fps=GIF_FPS,
-        side=GIF_SIDE,
-    )
+    metrics = policy_gif(out / f"{stem}.gif", env, player, seed, frames)
     env.close()
     record = {
         "map": source.name,

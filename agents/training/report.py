@@ -52,9 +52,19 @@ __all__ = [
     "GIF_FRAMES",
     "GIF_SIDE",
     "pairs_table",
+    "policy_gif",
     "scores_table",
     "write_report",
 ]
+
+
+def policy_gif(path: Path, env, policy, seed: int, frames: int = GIF_FRAMES) -> dict:
+    """Record ``policy`` (an :class:`agents.strategies.Policy`) patrolling ``env`` (made with
+    ``render_mode="rgb_array"``) from ``seed`` as the GIF ``path``, at the model card's
+    frame rate and size; returns the episode's metrics."""
+    return record_gif(
+        path, env, seed, frames, act=policy.act, on_reset=policy.reset, fps=GIF_FPS, side=GIF_SIDE
+    )
 
 
 def scores_table(scores: dict[str, list[dict]]) -> str:
@@ -142,16 +152,7 @@ def write_report(
     _, sizes = env_grid(cfg["env"])
     gif_env = make_eval_env(cfg["env"], first, render_mode="rgb_array", n_agents=sizes[0])
     learned = make_policy("ppo", path=str(models["ppo (model.zip)"]))
-    record_gif(
-        run_dir / "team.gif",
-        gif_env,
-        seeds[0],
-        GIF_FRAMES,
-        act=learned.act,
-        on_reset=learned.reset,
-        fps=GIF_FPS,
-        side=GIF_SIDE,
-    )
+    policy_gif(run_dir / "team.gif", gif_env, learned, seeds[0])
     gif_env.close()
     sessions = _sessions(run_dir, session)
     versions = provenance()
