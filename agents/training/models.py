@@ -24,12 +24,15 @@ from pathlib import Path
 
 from topo_base.atomic import atomic_write_many, atomic_write_text
 from topo_base.cli import Parser, run_main
+from topo_base.config import read_mapping
 
 from .config import env_grid
+from .scores import mean_metrics
 from .train import saved_steps
 
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
-CONFIGS_DIR = Path(__file__).resolve().parents[2] / "configs" / "train"
+ROOT = Path(__file__).resolve().parents[2]
+MODELS_DIR = ROOT / "models"
+CONFIGS_DIR = ROOT / "configs" / "train"
 
 __all__ = ["MODELS_DIR", "models_table", "publish"]
 
@@ -56,7 +59,7 @@ def _pair_scores(report: dict, model_file: str) -> list[dict]:
             if p.startswith("ppo") and p != mine:
                 continue
             label = "model" if p.startswith("ppo") else p
-            means[label] = round(sum(r["agi"] for r in runs) / len(runs), 2)
+            means[label] = round(mean_metrics(runs, "agi"), 2)
         out.append({"map": b.get("map"), "n_agents": b.get("n_agents"), "agi": means})
     return out
 
@@ -74,7 +77,7 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
     if not config.is_file():
         raise ValueError(f"--config: {config}: no such file (the run's training config)")
     report = _read_json(run_dir / "report.json")
-    resolved = _read_json_yaml(run_dir / "config.yaml")
+    resolved = _run_config(run_dir / "config.yaml")
     sessions = report.get("sessions", [])
     steps = sum(s["steps_to"] - s["steps_from"] for s in sessions)
     wall = sum(s["wall_s"] for s in sessions)
@@ -82,7 +85,7 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
     floors = resolved.get("floors")
     record = {
         "name": name,
-        "config": f"configs/train/{config.name}",
+        "config": _shown(config),
         "maps": (
             f"{floors['count']} generated floors ({', '.join(floors['styles'])})"
             if floors
@@ -115,6 +118,14 @@ def publish(run_dir: Path, name: str, config: Path | None = None, models: Path =
     return models / f"{name}.zip"
 
 
+def _shown(path: Path) -> str:
+    """``path`` relative to the repository when it lies inside it, else as given."""
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
 def _model_steps(model: Path) -> int:
     try:
         return saved_steps(model)
@@ -122,16 +133,10 @@ def _model_steps(model: Path) -> int:
         raise ValueError(f"{model}: not a readable SB3 model ({exc})") from None
 
 
-def _read_json_yaml(path: Path) -> dict:
-    import yaml
-
-    try:
-        doc = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(
-            f"{path}: cannot read it ({exc}); is it a topo-train run folder?"
-        ) from None
-    if not isinstance(doc, dict) or not isinstance(doc.get("env"), dict):
+def _run_config(path: Path) -> dict:
+    """A run's ``config.yaml`` (read, not checked again: topo-train wrote it)."""
+    doc = read_mapping(path, "topo-train run's config")
+    if not isinstance(doc.get("env"), dict):
         raise ValueError(f"{path}: not a topo-train run's config (no env block)")
     return doc
 
