@@ -109,8 +109,13 @@ def _draw(style: str, seed: int, scale: list[float]) -> np.ndarray:
     return draw_floor(seed, style=style, width_m=width * sx, height_m=height * sy)
 
 
+def _name(style: str, seed: int) -> str:
+    """A floor's map name, and its cache file's stem."""
+    return f"{style}-{seed}"
+
+
 def _path(cache: Path, style: str, seed: int) -> Path:
-    return cache / f"{style}-{seed}.json"
+    return cache / f"{_name(style, seed)}.json"
 
 
 def _extract_one(job: tuple[str, int, list[float], str]) -> None:
@@ -154,6 +159,6 @@ def floor_sources(floors: dict, say=print) -> tuple[list[MapSource], list[MapSou
             f"floors: extracted {len(missing)} generated floors into {cache} in "
             f"{time.perf_counter() - t0:.0f} s"
         )
-    sources = [MapSource(f"{st}-{sd}", load_graph(_path(cache, st, sd)), None) for st, sd in plan]
+    sources = [MapSource(_name(st, sd), load_graph(_path(cache, st, sd)), None) for st, sd in plan]
     n = floors["count"]
     return sources[:n], sources[n:]
