@@ -12,13 +12,14 @@ straight line, refused unless the lines are free, touch no other route and leave
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
 from .branches import Branch, Skeleton
-from .graph import arc_lengths, pixel_line
+from .graph import pixel_line
+from .kernels.lines import fit_window
 
 #: lines whose normal matrix is this ill-conditioned are nearly parallel: no meeting point
 MAX_CONDITION = 1e3
@@ -34,51 +35,44 @@ def meeting_point(
     lines: list[tuple[np.ndarray, np.ndarray]], tolerance: float
 ) -> tuple[np.ndarray, float] | None:
     """Least-squares point nearest every (point, unit direction) line and the largest
-    distance from it to a line; None if the lines are nearly parallel or do not meet
-    within ``tolerance`` px of one point."""
-    a = np.zeros((2, 2))
-    rhs = np.zeros(2)
+    distance from it to a line; None if the lines are nearly parallel (the normal
+    matrix's condition number above ``MAX_CONDITION``) or do not meet within
+    ``tolerance`` px of one point. (2x2 algebra in floats: a junction has few lines.)"""
+    a00 = a01 = a11 = r0 = r1 = 0.0
     for p, d in lines:
-        proj = np.eye(2) - np.outer(d, d)
-        a += proj
-        rhs += proj @ p
-    if np.linalg.cond(a) > MAX_CONDITION:
+        dx, dy = float(d[0]), float(d[1])
+        px, py = float(p[0]), float(p[1])
+        # the projection I - d d^T onto the line's normal
+        p00, p01, p11 = 1.0 - dx * dx, -dx * dy, 1.0 - dy * dy
+        a00, a01, a11 = a00 + p00, a01 + p01, a11 + p11
+        r0, r1 = r0 + p00 * px + p01 * py, r1 + p01 * px + p11 * py
+    mean, det = 0.5 * (a00 + a11), a00 * a11 - a01 * a01
+    spread = math.sqrt(max(mean * mean - det, 0.0))
+    if mean - spread <= 0.0 or (mean + spread) / (mean - spread) > MAX_CONDITION:
         return None
-    q = np.linalg.solve(a, rhs)
-    worst = max(abs((q - p)[0] * d[1] - (q - p)[1] * d[0]) for p, d in lines)
-    return (q, float(worst)) if worst <= tolerance else None
-
-
-def fit_line(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(centre, unit direction) of the total-least-squares line through ``points``."""
-    centre = points.mean(axis=0)
-    _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
-    return centre, vt[0]
+    qx, qy = (a11 * r0 - a01 * r1) / det, (a00 * r1 - a01 * r0) / det
+    worst = max(abs((qx - p[0]) * d[1] - (qy - p[1]) * d[0]) for p, d in lines)
+    return (np.array([qx, qy]), float(worst)) if worst <= tolerance else None
 
 
 @dataclass
 class Fit:
-    route: np.ndarray  # from the junction outwards
-    points: np.ndarray  # the route's pixels in the window, float (col, row)
-    cut: int  # index of the route's first pixel in the fitted window
+    """A branch's fitted window: ``line`` is (point, unit direction) of the straight
+    line through the route's pixels in the window, ``cut`` the index of the route's
+    first pixel in it."""
 
-    @cached_property
-    def line(self) -> tuple[np.ndarray, np.ndarray]:
-        """(point, unit direction) of the line through :attr:`points`, fitted when first
-        asked for (a junction with a branch too short for the window needs none)."""
-        return fit_line(self.points)
+    route: np.ndarray  # from the junction outwards
+    cut: int
+    line: tuple[np.ndarray, np.ndarray]
 
 
 def fit_branch(route: np.ndarray, clear: float, near: float, far: float) -> Fit | None:
     """The line fitted to ``route``'s pixels ``near`` to ``far`` x ``clear`` px along it
     (from its first pixel), or None if fewer than 3 lie there."""
-    # every step is at least 1 px long: pixels past index far x clear lie past the window
-    head = route[: int(far * clear) + 2]
-    s = arc_lengths(head)
-    window = (s >= near * clear) & (s <= far * clear)
-    if window.sum() < 3:
+    n, cut, cx, cy, dx, dy = fit_window(route, near * clear, far * clear)
+    if n < 3:
         return None
-    return Fit(route, head[window].astype(float), int(np.argmax(window)))
+    return Fit(route, cut, (np.array([cx, cy]), np.array([dx, dy])))
 
 
 class RouteEditor:

@@ -16,11 +16,13 @@ import numpy as np
 
 from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
+from .kernels.cover import _served_alone, _within, served_alone
+from .kernels.lines import _fit_window
 from .kernels.thinning import _thin
 from .pipeline import extract
 
 #: the numba entry points of the extraction (their callees compile with them)
-KERNELS = (_thin, _remove_clusters, _walk_chains)
+KERNELS = (_thin, _remove_clusters, _walk_chains, _within, _served_alone, _fit_window)
 
 
 def compiled_kernels() -> list[str]:
@@ -48,4 +50,7 @@ def warm() -> tuple[float, list[str]]:
     start = time.perf_counter()
     extract(_tiny_map(), "plan", resolution=0.05)
     extract(_tiny_map(), resolution=0.05)
+    # a frontier cut-back is judged by served_alone: the tiny map has no unknown space
+    route = np.array([[20, 6], [21, 7]], dtype=np.int64)
+    served_alone(_tiny_map(), 3.0, route, route[1:])
     return time.perf_counter() - start, compiled_kernels()

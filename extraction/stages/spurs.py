@@ -17,6 +17,7 @@ from ..branches import (
     prune_rounds,
     renumber,
 )
+from ..kernels.cover import served_alone, within
 from ..load import OCCUPIED, UNKNOWN
 from ..params import SpurParams
 from ..state import State
@@ -70,24 +71,30 @@ def drop_unserving_dead_ends(
     reach = int(np.ceil(cover_px)) + 1
     count = np.zeros(free.shape, dtype=np.int32)  # routes within cover_px of each cell
 
-    def near(route: np.ndarray) -> tuple[tuple[slice, slice], np.ndarray]:
-        """The window round ``route`` and, in it, its cells within cover_px of it."""
-        lo, hi, box = _window(route, reach, free.shape)
-        return box, _within(route, lo, hi, cover_px)
+    masks: dict[int, tuple[Branch, tuple[slice, slice], np.ndarray]] = {}
+
+    def near(b: Branch) -> tuple[tuple[slice, slice], np.ndarray]:
+        """The window round ``b``'s route and, in it, its cells within cover_px of it
+        (kept while ``b`` is: a branch's route does not change)."""
+        hit = masks.get(id(b))
+        if hit is None or hit[0] is not b:
+            lo, hi, box = _window(b.path, reach, free.shape)
+            hit = masks[id(b)] = (b, box, within(b.path, lo, hi, cover_px))
+        return hit[1], hit[2]
 
     def add(branches, sign: int) -> None:
         for b in branches:
-            box, mask = near(b.path)
+            box, mask = near(b)
             count[box] += sign * mask
 
-    def served(route: np.ndarray) -> int:
-        box, mask = near(route)
+    def served(b: Branch) -> int:
+        box, mask = near(b)
         return int(np.sum(mask & (count[box] == 1) & free[box]))
 
     add(sk.branches, 1)
     deg = sk.degrees()
     order = sorted(
-        (served(b.path), k, b)
+        (served(b), k, b)
         for k, (_, b, _, junction) in enumerate(dead_end_branches(sk, deg))
         if deg[junction] >= 3
     )
@@ -101,7 +108,7 @@ def drop_unserving_dead_ends(
             continue
         deg = sk.degrees()
         tip, junction = dead_end_sides(b, deg)
-        if deg[tip] != 1 or deg[junction] < 3 or served(b.path) >= max_area_px:
+        if deg[tip] != 1 or deg[junction] < 3 or served(b) >= max_area_px:
             continue
         before = {id(o): o for o in sk.branches}
         removed.extend(drop_dead_ends(sk, [i], deg, keep))
@@ -145,27 +152,6 @@ def _window(pixels: np.ndarray, pad: int, shape: tuple[int, int]):
     lo = np.maximum(pixels.min(axis=0) - pad, 0)
     hi = np.minimum(pixels.max(axis=0) + pad + 1, (shape[1], shape[0]))
     return lo, hi, (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-
-
-def _within(pixels: np.ndarray, lo: np.ndarray, hi: np.ndarray, cover_px: float) -> np.ndarray:
-    """The bool window ``lo``..``hi``: its cells within ``cover_px`` of the (k, 2) (col,
-    row) ``pixels`` that lie in it (none: all False)."""
-    away = np.ones((hi[1] - lo[1], hi[0] - lo[0]), np.uint8)
-    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
-    away[pixels[inside, 1] - lo[1], pixels[inside, 0] - lo[0]] = 0
-    if away.all():
-        return np.zeros(away.shape, dtype=bool)
-    return cv2.distanceTransform(away, cv2.DIST_L2, 3) <= cover_px
-
-
-def served_alone(free: np.ndarray, cover_px: float, mine: np.ndarray, others: np.ndarray) -> int:
-    """The free cells within ``cover_px`` of the (k, 2) (col, row) pixels ``mine`` and
-    farther than that from every one of the (k, 2) pixels ``others``."""
-    # the cells mine may serve lie within reach of it; the others that may serve them
-    # too, within twice that
-    lo, hi, box = _window(mine, 2 * (int(np.ceil(cover_px)) + 1), free.shape)
-    alone = _within(mine, lo, hi, cover_px) & ~_within(others, lo, hi, cover_px)
-    return int(np.sum(alone & free[box]))
 
 
 def coverage_guard(free: np.ndarray, cover_px: float, max_area_px: float):

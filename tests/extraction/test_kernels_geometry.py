@@ -1,0 +1,129 @@
+"""The geometry kernels: chamfer cover (kernels.cover) and window line fits (kernels.lines)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from extraction.kernels.cover import chamfer, half_widths, served_alone, within
+from extraction.kernels.lines import fit_window
+from extraction.route_edit import fit_branch, meeting_point
+
+
+def test_half_widths_by_hand():
+    # radius 1: 0.955 along a row reaches 1 px, the next row only its own column
+    assert half_widths(1.0).tolist() == [1, 0]
+    # radius 2: 2 px along; one row off, a diagonal step (1.3693) and no more; two
+    # rows off (1.91), the column only
+    assert half_widths(2.0).tolist() == [2, 1, 0]
+    assert half_widths(0.0).tolist() == [0]
+    assert half_widths(-1.0).tolist() == []
+
+
+def test_chamfer_by_hand():
+    assert chamfer(np.array([3]), np.array([0]))[0] == pytest.approx(3 * 0.955, abs=1e-6)
+    assert chamfer(np.array([2]), np.array([-5]))[0] == pytest.approx(
+        2 * 1.3693 + 3 * 0.955, abs=1e-6
+    )
+
+
+def _route(rng, size):
+    steps = rng.integers(-1, 2, (int(rng.integers(1, 50)), 2))
+    return np.clip(rng.integers(0, size, 2) + np.cumsum(steps, axis=0), 0, size - 1).astype(
+        np.int64
+    )
+
+
+@pytest.mark.parametrize("radius", [0.0, 1.0, 5.0, 13.5, 40.0])
+def test_within_is_opencv_chamfer_threshold(radius):
+    """The cover equals OpenCV's DIST_L2 3x3 distance transform thresholded, cell for
+    cell, for routes inside, across and outside the window."""
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        pixels = _route(rng, 120)
+        lo = rng.integers(0, 60, 2)
+        hi = lo + rng.integers(1, 60, 2)
+        away = np.ones((hi[1] - lo[1], hi[0] - lo[0]), np.uint8)
+        inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
+        away[pixels[inside, 1] - lo[1], pixels[inside, 0] - lo[0]] = 0
+        expected = (
+            np.zeros(away.shape, bool)
+            if away.all()
+            else cv2.distanceTransform(away, cv2.DIST_L2, 3) <= radius
+        )
+        np.testing.assert_array_equal(within(pixels, lo, hi, radius), expected)
+
+
+def _near(pixels, radius, cols, rows):
+    d = np.full(cols.shape, np.inf)
+    for c, r in pixels:
+        d = np.minimum(d, chamfer(cols - c, rows - r))
+    return d <= radius
+
+
+def test_served_alone_against_brute_force():
+    rng = np.random.default_rng(3)
+    free = rng.random((90, 90)) < 0.7
+    rows, cols = np.mgrid[0:90, 0:90]
+    for radius in (2.0, 6.5, 12.0):
+        for _ in range(15):
+            mine, others = _route(rng, 90), _route(rng, 90)
+
+            expected = int(
+                np.sum(_near(mine, radius, cols, rows) & ~_near(others, radius, cols, rows) & free)
+            )
+            assert served_alone(free, radius, mine, others) == expected
+    assert served_alone(free, 5.0, np.zeros((0, 2), np.int64), mine) == 0
+
+
+def test_fit_window_straight_and_diagonal():
+    row = np.stack([np.arange(10), np.full(10, 4)], axis=1)
+    n, first, cx, cy, dx, dy = fit_window(row, 2.0, 5.0)
+    assert (n, first, cx, cy) == (4, 2, 3.5, 4.0)
+    assert abs(dx) == pytest.approx(1.0) and dy == pytest.approx(0.0)
+    diag = np.stack([np.arange(10), np.arange(10)], axis=1)
+    n, first, cx, cy, dx, dy = fit_window(diag, 1.0, 4.5)  # steps of sqrt(2)
+    assert (n, first) == (3, 1)
+    assert (cx, cy) == (2.0, 2.0)
+    assert abs(dx) == pytest.approx(np.sqrt(0.5)) and dx * dy > 0
+    assert fit_window(row, 20.0, 30.0)[0] == 0
+
+
+def test_fit_branch_is_the_total_least_squares_line():
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        route = _route(rng, 200)
+        fit = fit_branch(route, 4.0, 0.5, 8.0)
+        if fit is None:
+            continue
+        s = np.r_[
+            0.0, np.cumsum(np.where(np.abs(np.diff(route, axis=0)).min(axis=1) > 0, 2**0.5, 1))
+        ]
+        pts = route[(s >= 2.0) & (s <= 32.0)].astype(float)
+        centre = pts.mean(axis=0)
+        _, sv, vt = np.linalg.svd(pts - centre)
+        np.testing.assert_allclose(fit.line[0], centre)
+        if len(sv) > 1 and sv[0] > sv[1] * (1 + 1e-6):  # a principal axis exists
+            assert abs(float(np.dot(fit.line[1], vt[0]))) == pytest.approx(1.0)
+        assert fit.cut == int(np.argmax((s >= 2.0) & (s <= 32.0)))
+
+
+def test_meeting_point_by_hand():
+    lines = [
+        (np.array([0.0, 5.0]), np.array([1.0, 0.0])),
+        (np.array([3.0, 0.0]), np.array([0.0, 1.0])),
+    ]
+    q, worst = meeting_point(lines, 0.5)
+    np.testing.assert_allclose(q, [3.0, 5.0])
+    assert worst == pytest.approx(0.0)
+    # parallel lines do not meet
+    parallel = [
+        (np.array([0.0, 0.0]), np.array([1.0, 0.0])),
+        (np.array([0.0, 1.0]), np.array([1.0, 0.0])),
+    ]
+    assert meeting_point(parallel, 5.0) is None
+    # three lines missing one point by 1 px: beyond a tolerance of 0.5, within 2
+    third = (np.array([0.0, 0.0]), np.array([2**-0.5, 2**-0.5]))
+    assert meeting_point([*lines, third], 0.5) is None
+    assert meeting_point([*lines, third], 2.0) is not None
