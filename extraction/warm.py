@@ -18,11 +18,12 @@ from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
 from .kernels.cover import _served_alone, _within, served_alone
 from .kernels.lines import _fit_window
+from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _thin
 from .pipeline import extract
 
 #: the numba entry points of the extraction (their callees compile with them)
-KERNELS = (_thin, _remove_clusters, _walk_chains, _within, _served_alone, _fit_window)
+KERNELS = (_thin, _remove_clusters, _walk_chains, _within, _served_alone, _fit_window, _narrowest_cuts)
 
 
 def compiled_kernels() -> list[str]:

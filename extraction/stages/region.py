@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 
 from ..errors import ExtractionError
+from ..kernels.speck_cuts import narrowest_cuts
 from ..state import Region, State
 
 #: a free region along this share of the image's outermost pixels or more is the free
@@ -192,28 +193,11 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
         where = np.zeros(int(nearest.max()) + 1, dtype=np.int32)
         where[nearest[zr, zc]] = np.arange(len(zr), dtype=np.int32)
         rim_comp = comp[zr, zc]
-        # region pixels (never on the padding) in raster order, and their nearest rim pixel
-        rr, rc = (a.astype(np.int32) for a in np.nonzero(out))
-        near_a = where[nearest[rr, rc]]  # index into (zr, zc)
-        pairs = []  # (hole, gap, hole-side pixel, other pixel) per candidate
-        for dr, dc in ((0, 1), (1, 0)):
-            br, bc = rr + dr, rc + dc  # the 4-neighbour right or below
-            near_b = where[nearest[br, bc]]
-            ca, cb = rim_comp[near_a], rim_comp[near_b]
-            both = out[br, bc] & (ca != cb) & (small[ca] | small[cb])
-            ia, ib = near_a[both], near_b[both]
-            gap = np.hypot(zr[ia] - zr[ib], zc[ia] - zc[ib])
-            for side, other in ((ia, ib), (ib, ia)):
-                holes = comp[zr[side], zc[side]]
-                pick = small[holes]
-                pairs.append(np.stack([holes[pick], gap[pick], side[pick], other[pick]], axis=1))
-        pairs = np.vstack(pairs)
-        if not len(pairs):
+        sides, others = narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small)
+        if not len(sides):
             break
-        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
-        first = order[np.r_[True, np.diff(pairs[order, 0]) != 0]]
         cut = np.zeros(out.shape, np.uint8)
-        for i, j in pairs[first][:, 2:].astype(np.int64):
+        for i, j in zip(sides.tolist(), others.tolist(), strict=True):
             cv2.line(cut, (int(zc[i]), int(zr[i])), (int(zc[j]), int(zr[j])), 1, 1, cv2.LINE_4)
         out &= cut == 0
     return out

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from extraction import ExtractionError
-from extraction.stages.region import clearance, select_region
+from extraction.stages.region import clearance, cut_speck_loops, select_region
 
 
 # ---- clearance ---------------------------------------------------------------------------
@@ -172,3 +172,22 @@ def test_select_region_no_free_space():
     free[2:4, 2:4] = True
     with pytest.raises(ExtractionError, match="min_distance"):
         select_region(free, clearance(free), min_distance=3)
+
+
+def test_cut_speck_loops_cuts_each_small_hole_across_its_narrower_gap():
+    """A one-pixel speck in a 7-row corridor is cut to the nearer wall, 4-connected; a
+    hole with as many blocked pixels as the limit stays."""
+    region = np.zeros((9, 15), bool)
+    region[1:8, 1:14] = True
+    above = region.copy()
+    above[3, 6] = False  # 2 rows to the top wall, 4 to the bottom one
+    cut = above & ~cut_speck_loops(above, ~above, 5)
+    assert np.argwhere(cut).tolist() == [[1, 6], [2, 6]]
+    below = region.copy()
+    below[5, 9] = False  # 2 rows to the bottom wall
+    cut = below & ~cut_speck_loops(below, ~below, 5)
+    assert np.argwhere(cut).tolist() == [[6, 9], [7, 9]]
+    big = region.copy()
+    big[3:5, 6:9] = False  # 6 blocked pixels: no speck at a limit of 5
+    np.testing.assert_array_equal(cut_speck_loops(big, ~big, 5), big)
+    assert (big & ~cut_speck_loops(big, ~big, 7)).any()  # below a limit of 7 it is cut
