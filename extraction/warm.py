@@ -23,7 +23,15 @@ from .kernels.thinning import _thin
 from .pipeline import extract
 
 #: the numba entry points of the extraction (their callees compile with them)
-KERNELS = (_thin, _remove_clusters, _walk_chains, _within, _served_alone, _fit_window, _narrowest_cuts)
+KERNELS = (
+    _thin,
+    _remove_clusters,
+    _walk_chains,
+    _within,
+    _served_alone,
+    _fit_window,
+    _narrowest_cuts,
+)
 
 
 def compiled_kernels() -> list[str]:
