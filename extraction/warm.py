@@ -18,6 +18,7 @@ from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
 from .kernels.cover import _served_alone, _within, served_alone
 from .kernels.lines import _fit_window
+from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _thin
 from .pipeline import extract
@@ -31,6 +32,7 @@ KERNELS = (
     _served_alone,
     _fit_window,
     _narrowest_cuts,
+    _ridges,
 )
 
 

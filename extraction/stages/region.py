@@ -67,7 +67,12 @@ def clearance(free: np.ndarray) -> np.ndarray:
     dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
     # Exact distances are square roots of integers, but OpenCV's last bit varies from call
     # to call (memory alignment): snap them, so that the same map gives the same skeleton.
-    return np.sqrt(np.round(np.square(dist, dtype=np.float64))).astype(np.float32)
+    # (Non-free pixels are 0 already: only the free ones need it.)
+    at = np.flatnonzero(free)
+    out = np.zeros(free.shape, dtype=np.float32)
+    near = dist.ravel()[at].astype(np.float64)
+    out.ravel()[at] = np.sqrt(np.round(near * near))
+    return out
 
 
 def select_region(

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import ExtractionError
 from ..kernels import ZHANG_SUEN, neighbour_codes, thin_ordered
+from ..kernels.ridges import ridge_pixels
 from ..params import ThinParams
 from ..state import Region, State
 
@@ -110,31 +111,6 @@ def with_posts(region: Region, dist: np.ndarray, posts: np.ndarray) -> tuple[Reg
     return Region(mask, region.top, region.left), full
 
 
-def ridge_anchors(dist: np.ndarray, min_clearance: float, max_gradient: float) -> np.ndarray:
-    """Medial-axis pixels of a distance map: the ends a skeleton must reach.
-
-    A pixel is a ridge pixel if its clearance is a maximum across some direction
-    (strictly above the pixel behind, at least the pixel ahead: one pixel wide
-    on flat two-pixel ridges) and the central-difference gradient of the
-    clearance is at most ``max_gradient`` (1 on a slope, ~0 between parallel
-    walls, 0.71 on the bisector of a right-angle corner), so that shallow wall
-    kinks do not sprout branches. Clearance must be >= ``min_clearance``.
-    """
-    d = np.pad(dist.astype(np.float32), 1, mode="edge")
-    h, w = dist.shape
-
-    def at(dr: int, dc: int) -> np.ndarray:
-        return d[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
-
-    centre = at(0, 0)
-    ridge = np.zeros((h, w), dtype=bool)
-    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        ridge |= (centre > at(-dr, -dc)) & (centre >= at(dr, dc))
-    gx = (at(0, 1) - at(0, -1)) * 0.5
-    gy = (at(1, 0) - at(-1, 0)) * 0.5
-    return ridge & (gx * gx + gy * gy <= max_gradient * max_gradient) & (centre >= min_clearance)
-
-
 def thin(
     region: Region,
     dist: np.ndarray,
@@ -144,7 +120,7 @@ def thin(
 ) -> np.ndarray:
     """Distance-ordered homotopic thinning of a region; returns the padded uint8 skeleton.
 
-    Medial-axis anchors (:func:`ridge_anchors`) are never removed, so branches
+    Medial-axis anchors (:func:`~extraction.kernels.ridges.ridge_pixels`) are never removed, so branches
     reach room corners and dead ends as a medial axis does. With
     ``max_distance`` S, pixels farther than S + 1.5 px from obstacles are cut out
     (open areas become holes; ``OPEN_AREA_MARGIN_PX``) and pixels at distance >= S
@@ -153,7 +129,7 @@ def thin(
     """
     crop = region.crop(dist)
     mask = region.mask
-    protect = mask & ridge_anchors(crop, anchor_clearance, anchor_gradient)
+    protect = ridge_pixels(crop, mask, anchor_clearance, anchor_gradient)
     if max_distance is not None and np.isfinite(max_distance):
         mask = mask & (crop < max_distance + OPEN_AREA_MARGIN_PX)
         protect = (protect & mask) | (mask & (crop >= max_distance))

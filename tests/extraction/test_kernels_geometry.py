@@ -8,6 +8,7 @@ import pytest
 
 from extraction.kernels.cover import chamfer, half_widths, served_alone, within
 from extraction.kernels.lines import fit_window
+from extraction.kernels.ridges import ridge_pixels
 from extraction.route_edit import fit_branch, meeting_point
 
 
@@ -127,3 +128,40 @@ def test_meeting_point_by_hand():
     third = (np.array([0.0, 0.0]), np.array([2**-0.5, 2**-0.5]))
     assert meeting_point([*lines, third], 0.5) is None
     assert meeting_point([*lines, third], 2.0) is not None
+
+
+def _ridges_numpy(dist, min_clearance, max_gradient):
+    """The ridge rule written with whole-image numpy shifts (the oracle)."""
+    d = np.pad(dist.astype(np.float32), 1, mode="edge")
+    h, w = dist.shape
+
+    def at(dr, dc):
+        return d[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+
+    centre, ridge = at(0, 0), np.zeros((h, w), bool)
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        ridge |= (centre > at(-dr, -dc)) & (centre >= at(dr, dc))
+    gx, gy = (at(0, 1) - at(0, -1)) * 0.5, (at(1, 0) - at(-1, 0)) * 0.5
+    return ridge & (gx * gx + gy * gy <= max_gradient * max_gradient) & (centre >= min_clearance)
+
+
+def test_ridge_pixels_match_the_whole_image_rule():
+    rng = np.random.default_rng(5)
+    free = np.pad(rng.random((60, 80)) < 0.93, 1)
+    dist = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    for min_clearance, max_gradient in ((1.0, 0.8), (2.5, 0.3), (0.0, 2.0)):
+        expected = free & _ridges_numpy(dist, min_clearance, max_gradient)
+        got = ridge_pixels(dist, free, min_clearance, max_gradient)
+        np.testing.assert_array_equal(got, expected)
+        assert got.any()
+    with pytest.raises(ValueError, match="border"):
+        ridge_pixels(dist, np.ones_like(free), 1.0, 0.8)
+
+
+def test_ridge_pixels_of_a_corridor_by_hand():
+    """A corridor 5 px wide: its centre row is the ridge, the ends' slopes are not."""
+    free = np.zeros((9, 12), bool)
+    free[2:7, 1:11] = True
+    dist = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    ridge = ridge_pixels(dist, free, 2.0, 0.5)
+    assert np.argwhere(ridge).tolist() == [[4, c] for c in range(3, 9)]
