@@ -22,6 +22,7 @@ from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _thin
 from .pipeline import extract
+from .stages.region import cut_speck_loops
 
 #: the numba entry points of the extraction (their callees compile with them)
 KERNELS = (
@@ -64,4 +65,9 @@ def warm() -> tuple[float, list[str]]:
     # a frontier cut-back is judged by served_alone: the tiny map has no unknown space
     route = np.array([[20, 6], [21, 7]], dtype=np.int64)
     served_alone(_tiny_map(), 3.0, route, route[1:])
+    # and a speck's cut needs a corridor wider than the robot's clearance round it
+    corridor = np.zeros((9, 15), bool)
+    corridor[1:8, 1:14] = True
+    corridor[3, 6] = False
+    cut_speck_loops(corridor, ~corridor, 5)
     return time.perf_counter() - start, compiled_kernels()
