@@ -14,10 +14,12 @@ from functools import cached_property
 
 import numpy as np
 
-from .graph import path_length
+from .kernels.lines import route_length
 
 #: pixels (col, row) are keyed as col * PIXEL_KEY + row: rows and cols are below 2**32
 PIXEL_KEY = 1 << 32
+#: pixels_in compares every pair when there are at most this many (np.isin sorts)
+SMALL_POOL = 4096
 
 
 @dataclass
@@ -31,7 +33,7 @@ class Branch:
     @cached_property
     def length(self) -> float:
         """The route's metric length (px; computed once: routes are not edited in place)."""
-        return path_length(self.path)[1]
+        return route_length(self.path)
 
     def route_from(self, vid: int) -> np.ndarray:
         """The path leaving ``vid`` (u's side for a loop)."""
@@ -54,11 +56,8 @@ class Skeleton:
         return Skeleton(list(self.positions), list(self.branches), list(self.vertex_pixels))
 
     def degrees(self) -> np.ndarray:
-        deg = np.zeros(len(self.positions), dtype=np.int64)
-        for b in self.branches:
-            deg[b.u] += 1
-            deg[b.v] += 1
-        return deg
+        ends = [e for b in self.branches for e in (b.u, b.v)]
+        return np.bincount(np.array(ends, dtype=np.int64), minlength=len(self.positions))
 
 
 def breadth_first(start, neighbours, goal=None) -> tuple[dict, dict]:
@@ -91,6 +90,8 @@ def pixels_in(pixels: np.ndarray, others: list[np.ndarray]) -> np.ndarray:
     """Bool mask: which of the (k, 2) (col, row) ``pixels`` appear in any of ``others``."""
     pool = np.vstack([*others, np.zeros((0, 2), np.int64)]).astype(np.int64)
     pixels = pixels.astype(np.int64)
+    if len(pool) * len(pixels) <= SMALL_POOL:  # a vertex's cluster: compare every pair
+        return (pixels[:, None, :] == pool[None, :, :]).all(axis=2).any(axis=1)
     return np.isin(pixels[:, 0] * PIXEL_KEY + pixels[:, 1], pool[:, 0] * PIXEL_KEY + pool[:, 1])
 
 
@@ -187,17 +188,23 @@ def drop_dead_ends(sk: Skeleton, drop: list[int], deg: np.ndarray, keep: np.ndar
         keep[tip] = False
         removed.append(b.path[~pixels_in(b.path, [sk.vertex_pixels[junction]])])
         junctions.append(junction)
+    merge_through_each(sk, set(junctions), keep)
+    return removed
+
+
+def merge_through_each(sk: Skeleton, vertices, keep: np.ndarray) -> None:
+    """:func:`merge_through` each of ``vertices`` (in their order) that has degree 2 in
+    ``sk`` before the first merge, in place; ``keep`` as there."""
     deg = sk.degrees()
-    # each branch's ends, kept in step with the merges (one pass, not one per junction)
+    # each branch's ends, kept in step with the merges (one pass, not one per vertex)
     ends = np.array([(b.u, b.v) for b in sk.branches], dtype=np.int64).reshape(-1, 2)
-    for j in set(junctions):
+    for j in vertices:
         if deg[j] != 2:
             continue
         idx = np.flatnonzero((ends == j).any(axis=1)).tolist()
         if merge_through(sk, j, keep, idx):
             merged = sk.branches[-1]
             ends = np.vstack([np.delete(ends, idx, axis=0), [(merged.u, merged.v)]])
-    return removed
 
 
 def dead_end_branches(sk: Skeleton, deg: np.ndarray):

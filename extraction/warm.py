@@ -17,7 +17,7 @@ import numpy as np
 from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
 from .kernels.cover import _served_alone, _within, served_alone
-from .kernels.lines import _fit_window
+from .kernels.lines import _fit_window, _median_along, _route_length
 from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _thin
@@ -34,6 +34,8 @@ KERNELS = (
     _fit_window,
     _narrowest_cuts,
     _ridges,
+    _route_length,
+    _median_along,
 )
 
 

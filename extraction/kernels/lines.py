@@ -1,6 +1,6 @@
-"""The straight line fitted to a window of a route (numba): the pixels whose arc length
-from the route's first pixel lies in ``[lo, hi]`` px, and their total-least-squares
-line, from the pixels' integer moments.
+"""Route geometry (numba): a route's length, and the straight line fitted to a window
+of it (the pixels whose arc length from the route's first pixel lies in ``[lo, hi]``
+px: their total-least-squares line, from the pixels' integer moments).
 
 A route is a (k, 2) int64 ``(col, row)`` 8-connected pixel path; a step to a
 4-neighbour is 1 px long, a diagonal one sqrt(2).
@@ -62,3 +62,47 @@ def _fit_window(route, lo, hi):
 def fit_window(route: np.ndarray, lo: float, hi: float):
     """:func:`_fit_window` of a route of any int dtype or layout."""
     return _fit_window(np.ascontiguousarray(route, dtype=np.int64), float(lo), float(hi))
+
+
+@njit(cache=True)
+def _route_length(route):
+    """(steps, diagonal steps) of an 8-connected route."""
+    steps = 0
+    diagonal = 0
+    for k in range(1, route.shape[0]):
+        dc = abs(route[k, 0] - route[k - 1, 0])
+        dr = abs(route[k, 1] - route[k - 1, 1])
+        steps += max(dc, dr)
+        diagonal += min(dc, dr)
+    return steps, diagonal
+
+
+def route_length(route: np.ndarray) -> float:
+    """The metric length (px) of an 8-connected route: :func:`extraction.graph.path_length`'s
+    figure, in one compiled pass."""
+    steps, diagonal = _route_length(np.ascontiguousarray(route, dtype=np.int64))
+    return float((steps - diagonal) + math.sqrt(2.0) * diagonal)
+
+
+@njit(cache=True)
+def _median_along(values, route):
+    """numpy's median (float32) of the float32 ``values`` at the route's pixels."""
+    n = route.shape[0]
+    v = np.empty(n, np.float32)
+    for k in range(n):
+        v[k] = values[route[k, 1], route[k, 0]]
+    v.sort()
+    if n % 2:
+        return v[n // 2]
+    # numpy: the mean of the two middle values, summed and divided in float32
+    return np.float32(v[n // 2 - 1] + v[n // 2]) / np.float32(2.0)
+
+
+def median_along(values: np.ndarray, route: np.ndarray) -> np.float32:
+    """``np.median(values[route rows, route cols])`` of a float32 image along a (k, 2)
+    (col, row) route (k >= 1), in one compiled pass."""
+    median = _median_along(
+        np.ascontiguousarray(values, dtype=np.float32),
+        np.ascontiguousarray(route, dtype=np.int64),
+    )
+    return np.float32(median)  # compared as numpy compares a float32

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..branches import Skeleton, erase, merge_through, pixels_in, prune_rounds, renumber
+from ..branches import Skeleton, erase, merge_through_each, pixels_in, prune_rounds, renumber
+from ..kernels.lines import median_along
 from ..state import State
 
 
@@ -61,10 +62,7 @@ def drop_narrow_loops(
     touched = {v for i in dropped for v in (sk.branches[i].u, sk.branches[i].v)}
     sk.branches = [b for i, b in enumerate(sk.branches) if i not in gone]
     keep = np.ones(len(sk.positions), dtype=bool)
-    deg = sk.degrees()
-    for v in sorted(touched):
-        if deg[v] == 2:
-            merge_through(sk, v, keep)
+    merge_through_each(sk, sorted(touched), keep)
     removed = np.vstack(removed_paths)
     still = pixels_in(
         removed, [b.path for b in sk.branches] + [sk.vertex_pixels[v] for v in np.flatnonzero(keep)]
@@ -84,7 +82,7 @@ def drop_narrow_dead_ends(
         return sk, np.zeros((0, 2), np.int64)
 
     def narrow(b, tip: int, junction: int) -> bool:
-        return bool(np.median(dist[b.path[:, 1], b.path[:, 0]]) < max_clearance_px)
+        return bool(median_along(dist, b.path) < max_clearance_px)
 
     sk, keep, removed = prune_rounds(sk, narrow, max_rounds)
     if not removed:

@@ -175,9 +175,16 @@ def trim_frontiers(sk: Skeleton, is_frontier, allowed=None) -> tuple[Skeleton, n
     keep = np.ones(len(sk.positions), dtype=bool)
     removed: list[np.ndarray] = []
     whole: list[int] = []
-    for i, b, tip, junction in dead_end_branches(sk, deg):
-        route = b.route_from(tip)  # tip -> junction
-        inland = np.flatnonzero(~is_frontier(route))
+    ends = list(dead_end_branches(sk, deg))
+    routes = [b.route_from(tip) for _, b, tip, _ in ends]  # tip -> junction
+    # one test over every route's pixels, split back per route
+    flags = (
+        np.split(is_frontier(np.vstack(routes)), np.cumsum([len(r) for r in routes])[:-1])
+        if routes
+        else []
+    )
+    for (i, _, tip, junction), route, frontier in zip(ends, routes, flags, strict=True):
+        inland = np.flatnonzero(~frontier)
         cut = int(inland[0]) if len(inland) else len(route)
         if cut == 0:
             continue

@@ -1,4 +1,5 @@
-"""The geometry kernels: chamfer cover (kernels.cover) and window line fits (kernels.lines)."""
+"""The geometry kernels: chamfer cover (kernels.cover), route lengths, medians and line
+fits (kernels.lines), ridge pixels (kernels.ridges)."""
 
 from __future__ import annotations
 
@@ -6,8 +7,9 @@ import cv2
 import numpy as np
 import pytest
 
+from extraction.graph import path_length
 from extraction.kernels.cover import chamfer, half_widths, served_alone, within
-from extraction.kernels.lines import fit_window
+from extraction.kernels.lines import fit_window, median_along, route_length
 from extraction.kernels.ridges import ridge_pixels
 from extraction.route_edit import fit_branch, meeting_point
 
@@ -165,3 +167,25 @@ def test_ridge_pixels_of_a_corridor_by_hand():
     dist = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     ridge = ridge_pixels(dist, free, 2.0, 0.5)
     assert np.argwhere(ridge).tolist() == [[4, c] for c in range(3, 9)]
+
+
+def test_median_along_is_numpys_median_in_float32():
+    rng = np.random.default_rng(2)
+    values = (np.round(rng.random((30, 30)) * 40) / 4).astype(np.float32)  # many ties
+    for _ in range(300):
+        route = rng.integers(0, 30, (int(rng.integers(1, 25)), 2))
+        expected = np.median(values[route[:, 1], route[:, 0]])
+        got = median_along(values, route)
+        assert got == expected and isinstance(got, np.float32)
+    # by hand: 1, 2, 4, 8 -> (2 + 4) / 2
+    line = np.array([[0, 0], [1, 0], [2, 0], [3, 0]])
+    assert median_along(np.array([[1, 2, 4, 8]], np.float32), line) == np.float32(3.0)
+
+
+def test_route_length_is_path_length():
+    rng = np.random.default_rng(4)
+    for _ in range(100):
+        route = _route(rng, 50)
+        assert route_length(route) == path_length(route)[1]
+    assert route_length(np.array([[0, 0], [1, 1], [2, 1], [2, 1]])) == 1 + 2**0.5
+    assert route_length(np.zeros((1, 2), np.int64)) == 0.0
