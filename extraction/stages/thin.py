@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import ExtractionError
 from ..kernels import ZHANG_SUEN, neighbour_codes, thin_ordered
+from ..kernels.posts import lower_to_points
 from ..kernels.ridges import ridge_pixels
 from ..params import ThinParams
 from ..state import Region, State
@@ -98,16 +99,27 @@ def open_space_posts(
 
 def with_posts(region: Region, dist: np.ndarray, posts: np.ndarray) -> tuple[Region, np.ndarray]:
     """The region with the (k, 2) (col, row) crop pixels ``posts`` cut out of its mask,
-    and the clearance map the thinning orders by (distance to a wall or a post)."""
+    and the clearance map the thinning orders by (distance to a wall or a post).
+
+    A post lowers the clearance only within the region's largest clearance of it: each
+    post's disc of that radius is worked out (few posts, small discs), else one exact
+    distance transform of the crop; both give the exact Euclidean distance in float32."""
     mask = region.mask.copy()
     mask[posts[:, 1], posts[:, 0]] = False
-    away = np.ones(mask.shape, np.uint8)
-    away[posts[:, 1], posts[:, 0]] = 0
-    to_post = cv2.distanceTransform(away, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     h, w = mask.shape
     full = dist.copy()
     window = full[region.top : region.top + h - 2, region.left : region.left + w - 2]
-    window[...] = np.minimum(window, to_post[1:-1, 1:-1])
+    radius = float(np.ceil(window.max(initial=0.0)))
+    if len(posts) * (2 * radius + 1) ** 2 < window.size:
+        # crop (col, row) -> window (row, col): the crop has one pixel of padding
+        lower_to_points(window, posts[:, ::-1] - 1, radius)
+    else:
+        away = np.ones(mask.shape, np.uint8)
+        away[posts[:, 1], posts[:, 0]] = 0
+        to_post = cv2.distanceTransform(away, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
+        # exact distances are square roots of integers: snap OpenCV's last bit
+        exact = np.sqrt(np.round(np.square(to_post, dtype=np.float64))).astype(np.float32)
+        window[...] = np.minimum(window, exact)
     return Region(mask, region.top, region.left), full
 
 

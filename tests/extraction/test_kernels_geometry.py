@@ -10,6 +10,7 @@ import pytest
 from extraction.graph import path_length
 from extraction.kernels.cover import chamfer, half_widths, served_alone, within
 from extraction.kernels.lines import fit_window, median_along, route_length
+from extraction.kernels.posts import lower_to_points
 from extraction.kernels.ridges import ridge_pixels
 from extraction.route_edit import fit_branch, meeting_point
 
@@ -189,3 +190,24 @@ def test_route_length_is_path_length():
         assert route_length(route) == path_length(route)[1]
     assert route_length(np.array([[0, 0], [1, 1], [2, 1], [2, 1]])) == 1 + 2**0.5
     assert route_length(np.zeros((1, 2), np.int64)) == 0.0
+
+
+def test_lower_to_points_is_the_exact_distance_where_it_matters():
+    rng = np.random.default_rng(9)
+    values = (rng.random((70, 90)) * 12).astype(np.float32)
+    points = np.stack([rng.integers(0, 70, 6), rng.integers(0, 90, 6)], axis=1)
+    away = np.ones(values.shape, np.uint8)
+    away[points[:, 0], points[:, 1]] = 0
+    opencv = cv2.distanceTransform(away, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    # OpenCV's last bit can be off: the exact distances are square roots of integers
+    exact = np.sqrt(np.round(np.square(opencv, dtype=np.float64))).astype(np.float32)
+    lowered = values.copy()
+    lower_to_points(lowered, points, 12.0)
+    np.testing.assert_array_equal(lowered, np.minimum(values, exact))
+    # by hand: a point at (1, 1) lowers its cell to 0, (1, 3) to 2 and (2, 2) to sqrt 2
+    grid = np.full((3, 5), 9.0, np.float32)
+    lower_to_points(grid, np.array([[1, 1]]), 2.0)
+    assert grid[1, 1] == 0 and grid[1, 3] == 2 and grid[2, 2] == np.float32(2**0.5)
+    assert grid[1, 4] == 9  # 3 px away: beyond the radius
+    with pytest.raises(ValueError, match="float32"):
+        lower_to_points(grid.astype(float), np.array([[1, 1]]), 2.0)
