@@ -18,7 +18,21 @@ from numba import njit
 
 
 @njit(cache=True)
-def _narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small):
+def _trusted(r, c, dist, open_sides):
+    """Whether pixel (r, c)'s ball of its distance + 3 px lies inside the open sides."""
+    need = dist[r, c] + 3.0
+    h, w = dist.shape
+    if open_sides[0] and r < need:
+        return False
+    if open_sides[1] and h - 1 - r < need:
+        return False
+    if open_sides[2] and c < need:
+        return False
+    return not (open_sides[3] and w - 1 - c < need)
+
+
+@njit(cache=True)
+def _narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small, dist, open_sides):
     """Per component: (rim index on the hole's side, rim index on the other side) of
     its narrowest cut, -1 where it is no small hole or has no candidate.
 
@@ -26,6 +40,11 @@ def _narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small):
     label of each pixel's nearest rim pixel; ``where[label]``: that pixel's index into
     (``zr``, ``zc``), the rim pixels' rows and columns; ``rim_comp``: each rim pixel's
     component; ``small``: per component, whether it is a small hole.
+
+    ``dist`` (the transform's distances) and ``open_sides`` (top, bottom, left, right:
+    whether the image goes on past that side, in a crop of it) leave out the pixels a
+    crop may have labelled wrongly: those whose ball of their distance + 3 px (the
+    transform's reach) does not fit between the open sides.
     """
     n = small.shape[0]
     side = np.full(n, -1, np.int64)
@@ -39,6 +58,10 @@ def _narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small):
         for r in range(h - 1):
             for c in range(w - 1):
                 if not out[r, c] or not out[r + dr, c + dc]:
+                    continue
+                if not (
+                    _trusted(r, c, dist, open_sides) and _trusted(r + dr, c + dc, dist, open_sides)
+                ):
                     continue
                 ia = where[nearest[r, c]]
                 ib = where[nearest[r + dr, c + dc]]
@@ -58,7 +81,7 @@ def _narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small):
     return side, other
 
 
-def narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small):
+def narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small, dist, open_sides=(False,) * 4):
     """(hole-side, other-side) rim indices of every small hole's cut, holes ascending
     (see :func:`_narrowest_cuts`)."""
     side, other = _narrowest_cuts(
@@ -69,6 +92,8 @@ def narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small):
         np.ascontiguousarray(zc, dtype=np.int64),
         np.ascontiguousarray(rim_comp, dtype=np.int32),
         np.ascontiguousarray(small, dtype=np.bool_),
+        np.ascontiguousarray(dist, dtype=np.float32),
+        np.array(open_sides, dtype=np.bool_),
     )
     holes = np.flatnonzero(side >= 0)
     return side[holes], other[holes]

@@ -177,6 +177,7 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
     (``CUT_ROUNDS``). Returns a new mask.
     """
     out = mask.copy()
+    reach = None  # the largest distance of a region pixel to the rim, once known
     for _ in range(CUT_ROUNDS):
         n, comp = cv2.connectedComponents((~out).astype(np.uint8), connectivity=4)
         outer = np.unique(outermost(comp))
@@ -186,23 +187,79 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
         small[0] = False  # label 0 is the region itself
         if not small.any():
             break
-        # each region pixel's nearest non-region pixel, and that pixel's component. Only
-        # non-region pixels within the distance mask's reach of the region can be one:
-        # the others (the inside of big obstacles) are left out, which changes no label
-        rim = ~out & (cv2.dilate(out.astype(np.uint8), MASK5_REACH) > 0)
-        _, nearest = cv2.distanceTransformWithLabels(
-            (~rim).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
-        )
-        # int32 throughout: a map has fewer than 2**31 pixels (load.MAX_PIXELS)
-        zr, zc = (a.astype(np.int32) for a in np.nonzero(rim))
-        where = np.zeros(int(nearest.max()) + 1, dtype=np.int32)
-        where[nearest[zr, zc]] = np.arange(len(zr), dtype=np.int32)
-        rim_comp = comp[zr, zc]
-        sides, others = narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small)
-        if not len(sides):
+        boxes = None if reach is None else _hole_boxes(comp, small, reach)
+        lines = []
+        if boxes is None:  # one transform of the whole region
+            lines, reach = _cuts_in(out, comp, small, (0, out.shape[0], 0, out.shape[1]))
+        else:  # a few holes: each in its own crop, far enough round it
+            for hole, box in boxes:
+                only = np.zeros_like(small)
+                only[hole] = True
+                lines += _cuts_in(out, comp, only, box)[0]
+        if not lines:
             break
         cut = np.zeros(out.shape, np.uint8)
-        for i, j in zip(sides.tolist(), others.tolist(), strict=True):
-            cv2.line(cut, (int(zc[i]), int(zr[i])), (int(zc[j]), int(zr[j])), 1, 1, cv2.LINE_4)
+        for c0, r0, c1, r1 in lines:
+            cv2.line(cut, (c0, r0), (c1, r1), 1, 1, cv2.LINE_4)
         out &= cut == 0
     return out
+
+
+#: the chamfer distance of the transform's 5x5 mask is within this factor of the
+#: Euclidean one (its knight step, 2.1969 for sqrt(5) = 2.236, is the farthest off)
+CHAMFER_SLACK = 1.05
+
+
+def _hole_boxes(comp, small, reach):
+    """(hole, (top, bottom, left, right)) crops that hold every pixel whose label could
+    decide each small hole's cut: the hole's box grown by twice ``reach``, the largest
+    distance of a region pixel to the rim (a pixel of the hole's share lies within
+    that distance of it, and its label comes from within its own distance); None if
+    one transform of the whole region costs less."""
+    rows, cols = np.nonzero(small[comp])
+    labels = comp[rows, cols]
+    holes = np.flatnonzero(small)
+    at = np.searchsorted(holes, labels)
+    top = np.full(len(holes), comp.shape[0])
+    left = np.full(len(holes), comp.shape[1])
+    bottom, right = np.zeros(len(holes), int), np.zeros(len(holes), int)
+    np.minimum.at(top, at, rows)
+    np.minimum.at(left, at, cols)
+    np.maximum.at(bottom, at, rows + 1)
+    np.maximum.at(right, at, cols + 1)
+    grow = int(np.ceil(2 * reach * CHAMFER_SLACK)) + 8
+    h, w = comp.shape
+    boxes = [
+        (int(hole), (max(t - grow, 0), min(b + grow, h), max(lf - grow, 0), min(r + grow, w)))
+        for hole, t, b, lf, r in zip(holes, top, bottom, left, right, strict=True)
+    ]
+    area = sum((b - t) * (r - lf) for _, (t, b, lf, r) in boxes)
+    return boxes if 2 * area < h * w else None
+
+
+def _cuts_in(out, comp, small, box):
+    """The cuts ((col, row, col, row) line ends) of the small holes, the labelled
+    distance transform taken over the crop ``box`` (top, bottom, left, right) only, and
+    the largest distance of a region pixel in it to the rim."""
+    top, bottom, left, right = box
+    sub = out[top:bottom, left:right]
+    # each region pixel's nearest non-region pixel, and that pixel's component. Only
+    # non-region pixels within the distance mask's reach of the region can be one:
+    # the others (the inside of big obstacles) are left out, which changes no label
+    rim = ~sub & (cv2.dilate(sub.astype(np.uint8), MASK5_REACH) > 0)
+    dist, nearest = cv2.distanceTransformWithLabels(
+        (~rim).astype(np.uint8), cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_PIXEL
+    )
+    # int32 throughout: a map has fewer than 2**31 pixels (load.MAX_PIXELS)
+    zr, zc = (a.astype(np.int32) for a in np.nonzero(rim))
+    where = np.zeros(int(nearest.max()) + 1, dtype=np.int32)
+    where[nearest[zr, zc]] = np.arange(len(zr), dtype=np.int32)
+    rim_comp = comp[top:bottom, left:right][zr, zc]
+    h, w = out.shape
+    open_sides = (top > 0, bottom < h, left > 0, right < w)
+    sides, others = narrowest_cuts(sub, nearest, where, zr, zc, rim_comp, small, dist, open_sides)
+    lines = [
+        (int(zc[i]) + left, int(zr[i]) + top, int(zc[j]) + left, int(zr[j]) + top)
+        for i, j in zip(sides.tolist(), others.tolist(), strict=True)
+    ]
+    return lines, float(dist[sub].max(initial=0.0))

@@ -191,3 +191,49 @@ def test_cut_speck_loops_cuts_each_small_hole_across_its_narrower_gap():
     big[3:5, 6:9] = False  # 6 blocked pixels: no speck at a limit of 5
     np.testing.assert_array_equal(cut_speck_loops(big, ~big, 5), big)
     assert (big & ~cut_speck_loops(big, ~big, 7)).any()  # below a limit of 7 it is cut
+
+
+def _rooms_with_specks(rng):
+    """A grid of rooms with doors, and specks in pairs two pixels apart (cut to each
+    other in one round, then one hole: the next round's few holes)."""
+    h, w = (int(v) for v in rng.integers(300, 500, 2))
+    step = int(rng.integers(12, 30))
+    region = np.ones((h, w), bool)
+    region[::step, :] = False
+    region[:, ::step] = False
+    for y in range(0, h, step):
+        for x in range(0, w, step):
+            region[y, x + step // 2 : x + step // 2 + 3] = True
+            region[y + step // 2 : y + step // 2 + 3, x] = True
+    region[[0, -1], :] = False
+    region[:, [0, -1]] = False
+    k = int(rng.integers(4, 30))
+    rows, cols = rng.integers(2, h - 2, k), rng.integers(2, w - 4, k)
+    region[rows, cols] = False
+    region[rows, cols + 2] = False
+    return region
+
+
+def test_cut_speck_loops_in_crops_cuts_as_the_whole_region_does(monkeypatch):
+    """Later rounds transform only crops round their few holes: the cuts are those of
+    a transform of the whole region."""
+    import extraction.stages.region as region_stage
+
+    rng = np.random.default_rng(1)
+    boxes = region_stage._hole_boxes
+    cropped = []
+
+    def counting(*args):
+        out = boxes(*args)
+        cropped.append(out is not None)
+        return out
+
+    for _ in range(6):
+        region = _rooms_with_specks(rng)
+        monkeypatch.setattr(region_stage, "_hole_boxes", counting)
+        in_crops = cut_speck_loops(region, ~region, 5)
+        monkeypatch.setattr(region_stage, "_hole_boxes", lambda *args: None)
+        whole = cut_speck_loops(region, ~region, 5)
+        np.testing.assert_array_equal(in_crops, whole)
+        assert (region & ~whole).any()
+    assert any(cropped)
