@@ -17,7 +17,7 @@ import numpy as np
 from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
 from .kernels.cover import _served_alone, _within, served_alone
-from .kernels.lines import _fit_window, _median_along, _route_length
+from .kernels.lines import _fit_window, _median_along, _route_length, median_along
 from .kernels.posts import _lower_to_points, lower_to_points
 from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
@@ -74,6 +74,7 @@ def warm() -> tuple[float, list[str]]:
     corridor[1:8, 1:14] = True
     corridor[3, 6] = False
     cut_speck_loops(corridor, ~corridor, 5)
-    # posts in open space: the tiny map has none
+    # a narrow dead end's median clearance, and posts in open space: the tiny map has none
+    median_along(np.zeros((2, 2), np.float32), np.array([[0, 0], [1, 1]]))
     lower_to_points(np.zeros((4, 4), np.float32), np.array([[1, 1]]), 2.0)
     return time.perf_counter() - start, compiled_kernels()
