@@ -16,7 +16,7 @@ import numpy as np
 
 from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
-from .kernels.cover import _served_alone, _within, served_alone
+from .kernels.cover import _add_within, _served_alone, _served_once, served_alone, served_once
 from .kernels.lines import _fit_window, _median_along, _route_length, median_along
 from .kernels.posts import _lower_to_points, lower_to_points
 from .kernels.ridges import _ridges
@@ -30,7 +30,8 @@ KERNELS = (
     _thin,
     _remove_clusters,
     _walk_chains,
-    _within,
+    _add_within,
+    _served_once,
     _served_alone,
     _fit_window,
     _narrowest_cuts,
@@ -69,6 +70,7 @@ def warm() -> tuple[float, list[str]]:
     # a frontier cut-back is judged by served_alone: the tiny map has no unknown space
     route = np.array([[20, 6], [21, 7]], dtype=np.int64)
     served_alone(_tiny_map(), 3.0, route, route[1:])
+    served_once(np.ones((48, 48), np.int32), _tiny_map(), route, route[0], route[1] + 1, 3.0)
     # and a speck's cut needs a corridor wider than the robot's clearance round it
     corridor = np.zeros((9, 15), bool)
     corridor[1:8, 1:14] = True

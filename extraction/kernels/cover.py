@@ -68,20 +68,6 @@ def _add_cover(cover, pixels, r0, c0, widths):
 
 
 @njit(cache=True)
-def _within(pixels, r0, c0, h, w, widths):
-    """bool (h, w): the window's cells within the balls of ``pixels``."""
-    cover = np.zeros((h, w + 1), np.int32)
-    _add_cover(cover, pixels, r0, c0, widths)
-    out = np.zeros((h, w), np.bool_)
-    for y in range(h):
-        run = 0
-        for x in range(w):
-            run += cover[y, x]
-            out[y, x] = run > 0
-    return out
-
-
-@njit(cache=True)
 def _served_alone(mine, others, free, widths):
     """The ``free`` cells within the balls of ``mine`` and in none of ``others``."""
     ry = widths.shape[0] - 1
@@ -108,20 +94,6 @@ def _served_alone(mine, others, free, widths):
     return n
 
 
-def within(pixels: np.ndarray, lo: np.ndarray, hi: np.ndarray, radius: float) -> np.ndarray:
-    """bool window ``lo``..``hi`` ((col, row) corners, ``hi`` excluded): its cells
-    within ``radius`` of the (k, 2) ``pixels`` that lie in it (none: all False)."""
-    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
-    return _within(
-        np.ascontiguousarray(pixels[inside], dtype=np.int64),
-        int(lo[1]),
-        int(lo[0]),
-        int(hi[1] - lo[1]),
-        int(hi[0] - lo[0]),
-        half_widths(radius),
-    )
-
-
 def served_alone(free: np.ndarray, radius: float, mine: np.ndarray, others: np.ndarray) -> int:
     """How many ``free`` cells lie within ``radius`` of the (k, 2) pixels ``mine`` and
     farther than that from every one of the (k, 2) pixels ``others``."""
@@ -132,6 +104,80 @@ def served_alone(free: np.ndarray, radius: float, mine: np.ndarray, others: np.n
             np.ascontiguousarray(mine, dtype=np.int64),
             np.ascontiguousarray(others, dtype=np.int64).reshape(-1, 2),
             np.ascontiguousarray(free, dtype=np.bool_),
+            half_widths(radius),
+        )
+    )
+
+
+@njit(cache=True)
+def _add_within(count, pixels, r0, c0, r1, c1, widths, sign):
+    """Add ``sign`` to the cells of ``count``'s window rows r0..r1, cols c0..c1 within
+    the balls of ``pixels``."""
+    cover = np.zeros((r1 - r0, c1 - c0 + 1), np.int32)
+    _add_cover(cover, pixels, r0, c0, widths)
+    for y in range(r1 - r0):
+        run = 0
+        for x in range(c1 - c0):
+            run += cover[y, x]
+            if run > 0:
+                count[r0 + y, c0 + x] += sign
+
+
+def add_within(
+    count: np.ndarray, pixels: np.ndarray, lo: np.ndarray, hi: np.ndarray, radius: float, sign: int
+) -> None:
+    """In place: add ``sign`` to the int32 ``count``'s cells in the window ``lo``..``hi``
+    ((col, row) corners, ``hi`` excluded) that lie within ``radius`` of the (k, 2)
+    ``pixels`` in the window (no mask is made)."""
+    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
+    _add_within(
+        count,
+        np.ascontiguousarray(pixels[inside], dtype=np.int64),
+        int(lo[1]),
+        int(lo[0]),
+        int(hi[1]),
+        int(hi[0]),
+        half_widths(radius),
+        int(sign),
+    )
+
+
+@njit(cache=True)
+def _served_once(count, free, pixels, r0, c0, r1, c1, widths):
+    """The cells of the window rows r0..r1, cols c0..c1 within the balls of ``pixels``,
+    ``free`` and with ``count`` 1."""
+    cover = np.zeros((r1 - r0, c1 - c0 + 1), np.int32)
+    _add_cover(cover, pixels, r0, c0, widths)
+    n = 0
+    for y in range(r1 - r0):
+        run = 0
+        for x in range(c1 - c0):
+            run += cover[y, x]
+            if run > 0 and count[r0 + y, c0 + x] == 1 and free[r0 + y, c0 + x]:
+                n += 1
+    return n
+
+
+def served_once(
+    count: np.ndarray,
+    free: np.ndarray,
+    pixels: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    radius: float,
+) -> int:
+    """How many cells of the window ``lo``..``hi`` lie within ``radius`` of the (k, 2)
+    ``pixels`` in it, are ``free`` and have ``count`` 1 (no other route near them)."""
+    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
+    return int(
+        _served_once(
+            count,
+            free,
+            np.ascontiguousarray(pixels[inside], dtype=np.int64),
+            int(lo[1]),
+            int(lo[0]),
+            int(hi[1]),
+            int(hi[0]),
             half_widths(radius),
         )
     )

@@ -17,7 +17,7 @@ from ..branches import (
     prune_rounds,
     renumber,
 )
-from ..kernels.cover import served_alone, within
+from ..kernels.cover import add_within, served_alone, served_once
 from ..load import OCCUPIED, UNKNOWN
 from ..params import SpurParams
 from ..state import State
@@ -71,25 +71,14 @@ def drop_unserving_dead_ends(
     reach = int(np.ceil(cover_px)) + 1
     count = np.zeros(free.shape, dtype=np.int32)  # routes within cover_px of each cell
 
-    masks: dict[int, tuple[Branch, tuple[slice, slice], np.ndarray]] = {}
-
-    def near(b: Branch) -> tuple[tuple[slice, slice], np.ndarray]:
-        """The window round ``b``'s route and, in it, its cells within cover_px of it
-        (kept while ``b`` is: a branch's route does not change)."""
-        hit = masks.get(id(b))
-        if hit is None or hit[0] is not b:
-            lo, hi, box = _window(b.path, reach, free.shape)
-            hit = masks[id(b)] = (b, box, within(b.path, lo, hi, cover_px))
-        return hit[1], hit[2]
-
     def add(branches, sign: int) -> None:
         for b in branches:
-            box, mask = near(b)
-            count[box] += sign * mask
+            lo, hi, _ = _window(b.path, reach, free.shape)
+            add_within(count, b.path, lo, hi, cover_px, sign)
 
     def served(b: Branch) -> int:
-        box, mask = near(b)
-        return int(np.sum(mask & (count[box] == 1) & free[box]))
+        lo, hi, _ = _window(b.path, reach, free.shape)
+        return served_once(count, free, b.path, lo, hi, cover_px)
 
     add(sk.branches, 1)
     deg = sk.degrees()

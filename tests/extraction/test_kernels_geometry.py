@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from extraction.graph import path_length
-from extraction.kernels.cover import chamfer, half_widths, served_alone, within
+from extraction.kernels.cover import add_within, chamfer, half_widths, served_alone, served_once
 from extraction.kernels.lines import fit_window, median_along, route_length
 from extraction.kernels.posts import lower_to_points
 from extraction.kernels.ridges import ridge_pixels
@@ -40,7 +40,7 @@ def _route(rng, size):
 
 
 @pytest.mark.parametrize("radius", [0.0, 1.0, 5.0, 13.5, 40.0])
-def test_within_is_opencv_chamfer_threshold(radius):
+def test_cover_is_opencv_chamfer_threshold(radius):
     """The cover equals OpenCV's DIST_L2 3x3 distance transform thresholded, cell for
     cell, for routes inside, across and outside the window."""
     rng = np.random.default_rng(7)
@@ -56,7 +56,13 @@ def test_within_is_opencv_chamfer_threshold(radius):
             if away.all()
             else cv2.distanceTransform(away, cv2.DIST_L2, 3) <= radius
         )
-        np.testing.assert_array_equal(within(pixels, lo, hi, radius), expected)
+        count = np.zeros((130, 130), np.int32)
+        add_within(count, pixels, lo, hi, radius, 2)
+        window = count[lo[1] : hi[1], lo[0] : hi[0]]
+        np.testing.assert_array_equal(window, 2 * expected)
+        assert count.sum() == window.sum()  # nothing outside the window
+        free = np.ones_like(count, bool)
+        assert served_once(count // 2, free, pixels, lo, hi, radius) == expected.sum()
 
 
 def _near(pixels, radius, cols, rows):
