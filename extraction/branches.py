@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .kernels.lines import route_length
+from .kernels.lines import has_detour, route_length
 
 #: pixels (col, row) are keyed as col * PIXEL_KEY + row: rows and cols are below 2**32
 PIXEL_KEY = 1 << 32
@@ -101,7 +101,7 @@ def shortcut(path: np.ndarray) -> np.ndarray:
     closed route, from a vertex back to it, stays closed)."""
     if len(path) > 2 and (path[0] == path[-1]).all():
         return np.vstack([shortcut(path[:-1]), path[:1]]).astype(np.int64)
-    if not _has_detour(path):
+    if not has_detour(path):
         return path.astype(np.int64)
     out: list[tuple[int, int]] = [(int(path[0, 0]), int(path[0, 1]))]
     where = {out[0]: 0}
@@ -116,15 +116,6 @@ def shortcut(path: np.ndarray) -> np.ndarray:
         where[(c, r)] = len(out)
         out.append((c, r))
     return np.asarray(out, dtype=np.int64)
-
-
-def _has_detour(path: np.ndarray) -> bool:
-    """Whether :func:`shortcut` would change ``path``: a pixel visited twice, or one whose
-    neighbours on the path touch (vectorised; most joined routes have neither)."""
-    keys = path[:, 0].astype(np.int64) * PIXEL_KEY + path[:, 1]
-    if len(np.unique(keys)) < len(keys):
-        return True
-    return len(path) > 2 and bool((np.abs(path[2:] - path[:-2]).max(axis=1) <= 1).any())
 
 
 def join(first: np.ndarray, second: np.ndarray) -> np.ndarray:

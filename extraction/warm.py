@@ -17,7 +17,7 @@ import numpy as np
 from .kernels.chains import _walk_chains
 from .kernels.clusters import _remove_clusters
 from .kernels.cover import _add_within, _served_alone, _served_once, served_alone, served_once
-from .kernels.lines import _fit_window, _median_along, _route_length, median_along
+from .kernels.lines import _fit_window, _has_detour, _median_along, _route_length, median_along
 from .kernels.posts import _lower_to_points, lower_to_points
 from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
@@ -38,6 +38,7 @@ KERNELS = (
     _ridges,
     _route_length,
     _median_along,
+    _has_detour,
     _lower_to_points,
 )
 

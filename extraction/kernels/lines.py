@@ -106,3 +106,22 @@ def median_along(values: np.ndarray, route: np.ndarray) -> np.float32:
         np.ascontiguousarray(route, dtype=np.int64),
     )
     return np.float32(median)  # compared as numpy compares a float32
+
+
+@njit(cache=True)
+def _has_detour(route):
+    n = route.shape[0]
+    for k in range(n - 2):
+        if max(abs(route[k + 2, 0] - route[k, 0]), abs(route[k + 2, 1] - route[k, 1])) <= 1:
+            return True
+    keys = np.empty(n, np.int64)
+    for k in range(n):
+        keys[k] = (route[k, 0] << 32) + route[k, 1]
+    keys.sort()
+    return n > 1 and np.any(keys[1:] == keys[:-1])
+
+
+def has_detour(route: np.ndarray) -> bool:
+    """Whether the (k, 2) (col, row) route visits a pixel twice or has a pixel whose
+    neighbours on it touch (8-adjacent): what :func:`extraction.branches.shortcut` cuts."""
+    return bool(_has_detour(np.ascontiguousarray(route, dtype=np.int64)))

@@ -9,7 +9,7 @@ import pytest
 
 from extraction.graph import path_length
 from extraction.kernels.cover import add_within, chamfer, half_widths, served_alone, served_once
-from extraction.kernels.lines import fit_window, median_along, route_length
+from extraction.kernels.lines import fit_window, has_detour, median_along, route_length
 from extraction.kernels.posts import lower_to_points
 from extraction.kernels.ridges import ridge_pixels
 from extraction.route_edit import fit_branch, meeting_point
@@ -217,3 +217,11 @@ def test_lower_to_points_is_the_exact_distance_where_it_matters():
     assert grid[1, 4] == 9  # 3 px away: beyond the radius
     with pytest.raises(ValueError, match="float32"):
         lower_to_points(grid.astype(float), np.array([[1, 1]]), 2.0)
+
+
+def test_has_detour_by_hand():
+    straight = np.array([[0, 0], [1, 0], [2, 0], [3, 1]])
+    assert not has_detour(straight)
+    assert has_detour(np.array([[0, 0], [1, 0], [1, 1]]))  # the corner pixel is a detour
+    assert has_detour(np.array([[0, 0], [1, 0], [2, 0], [3, 0], [2, 0]]))  # a revisit
+    assert not has_detour(np.zeros((1, 2), np.int64))
