@@ -84,5 +84,6 @@ def thin_ordered(mask: np.ndarray, priority: np.ndarray, protect: np.ndarray | N
     key = np.minimum(flat[fg] * PRIORITY_STEPS_PER_PX, MAX_PRIORITY_KEY).astype(np.uint16)
     order = fg[np.argsort(key, kind="stable")].astype(np.int64)
     prot = np.zeros_like(img) if protect is None else protect.astype(np.uint8)
-    removed = _thin(img, order, flat.astype(np.float32), prot, SIMPLE, POPCOUNT, DROWS, DCOLS)
+    weights = flat.astype(np.float32, copy=False)
+    removed = _thin(img, order, weights, prot, SIMPLE, POPCOUNT, DROWS, DCOLS)
     return img, removed

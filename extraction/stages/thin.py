@@ -62,22 +62,29 @@ def open_space_posts(
     about half a spacing of every free cell of a hall."""
     step = max(int(round(spacing)), 2)
     h, w = dist.shape
-    ph, pw = -(-h // step) * step, -(-w // step) * step
-    d = np.zeros((ph, pw), dtype=np.float32)
-    d[:h, :w] = np.where(mask, dist, 0)
-    cells = d.reshape(ph // step, step, pw // step, step).transpose(0, 2, 1, 3)
-    cells = cells.reshape(ph // step, pw // step, step * step)
-    best = cells.argmax(axis=2)
+    # only lattice cells with a region pixel clear enough can hold a post
+    hot_r, hot_c = np.nonzero(mask & (dist > min_clearance))
+    if not len(hot_r):
+        return np.zeros((0, 2), np.int64)
+    hot = np.unique((hot_r // step) * (-(-w // step)) + hot_c // step)
+    cy, cx = hot // (-(-w // step)), hot % (-(-w // step))
+    # each cell's pixels, row by row (k = dy * step + dx), 0 off the map or the mask
+    k = np.arange(step * step)
+    rows = cy[:, None] * step + k // step
+    cols = cx[:, None] * step + k % step
+    on = (rows < h) & (cols < w)
+    rr, cc = np.minimum(rows, h - 1), np.minimum(cols, w - 1)
+    cells = np.where(on & mask[rr, cc], dist[rr, cc], 0).astype(np.float32)
+    best = cells.argmax(axis=1)
     centre = (step // 2) * step + step // 2
-    use_centre = cells[:, :, centre] > min_clearance
-    pick = np.where(use_centre, centre, best)
-    value = np.take_along_axis(cells, pick[:, :, None], axis=2)[:, :, 0]
-    cy, cx = np.nonzero(value > min_clearance)
+    pick = np.where(cells[:, centre] > min_clearance, centre, best)
+    value = cells[np.arange(len(cells)), pick]
+    keep = value > min_clearance
+    cy, cx, pick, value = cy[keep], cx[keep], pick[keep], value[keep]
     if not len(cy):
         return np.zeros((0, 2), np.int64)
-    k = pick[cy, cx]
-    rows, cols = cy * step + k // step, cx * step + k % step
-    order = np.argsort(-value[cy, cx], kind="stable")
+    rows, cols = cy * step + pick // step, cx * step + pick % step
+    order = np.argsort(-value, kind="stable")
     pts = np.stack([cols, rows], axis=1)[order]
     cell = np.stack([cy, cx], axis=1)[order]
     # two posts closer than half a spacing lie in the same or neighbouring lattice cells,

@@ -237,3 +237,45 @@ def test_open_space_posts_on_a_drawn_clearance_map():
     assert posts.tolist() == [[5, 5], [17, 3], [11, 14]]
     assert open_space_posts(dist, mask, spacing=10, min_clearance=9.0).tolist() == []
     assert open_space_posts(dist, ~mask, spacing=10, min_clearance=1.0).tolist() == []
+
+
+def _posts_by_whole_lattice(dist, mask, step, min_clearance):
+    """Each lattice cell's candidate post from the whole padded lattice (the oracle)."""
+    h, w = dist.shape
+    ph, pw = -(-h // step) * step, -(-w // step) * step
+    d = np.zeros((ph, pw), np.float32)
+    d[:h, :w] = np.where(mask, dist, 0)
+    cells = d.reshape(ph // step, step, pw // step, step).transpose(0, 2, 1, 3)
+    cells = cells.reshape(ph // step, pw // step, step * step)
+    centre = (step // 2) * step + step // 2
+    pick = np.where(cells[:, :, centre] > min_clearance, centre, cells.argmax(axis=2))
+    value = np.take_along_axis(cells, pick[:, :, None], axis=2)[:, :, 0]
+    cy, cx = np.nonzero(value > min_clearance)
+    k = pick[cy, cx]
+    return {
+        (int(x * step + q % step), int(y * step + q // step))
+        for y, x, q in zip(cy, cx, k, strict=True)
+    }
+
+
+def test_open_space_posts_look_only_at_clear_cells():
+    """Posts come from the lattice cells holding a clear enough pixel only, on maps whose
+    sides are no multiple of the spacing: the whole lattice's candidates (all of them
+    where no two clear cells are neighbours)."""
+    from extraction.stages.thin import open_space_posts
+
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        h, w = (int(v) for v in rng.integers(15, 90, 2))
+        step = int(rng.integers(3, 12))
+        mask = rng.random((h, w)) < 0.8
+        dist = (rng.random((h, w)) * 10).astype(np.float32)
+        posts = {tuple(p) for p in open_space_posts(dist, mask, step, 8.5).tolist()}
+        expected = _posts_by_whole_lattice(dist, mask, step, 8.5)
+        assert posts <= expected and (posts or not expected)
+        # clear pixels only in every other cell's rows and columns: no post is dropped
+        sparse = np.where(
+            ((np.arange(h) // step) % 2 == 0)[:, None] & ((np.arange(w) // step) % 2 == 0), dist, 0
+        )
+        posts = {tuple(p) for p in open_space_posts(sparse, mask, step, 8.5).tolist()}
+        assert posts == _posts_by_whole_lattice(sparse, mask, step, 8.5)
