@@ -103,11 +103,11 @@ def select_region(
                 else ""
             )
         )
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(usable.astype(np.uint8), connectivity=8)
     h, w = free.shape
     if keep == "all":
         chosen = usable
     else:
+        n, labels = cv2.connectedComponents(usable.astype(np.uint8), connectivity=8)
         if keep == "robot":
             if robot_loc is None:
                 raise ExtractionError("keep='robot' needs robot_loc")
@@ -120,7 +120,8 @@ def select_region(
                 k = int(np.argmin((rows - row) ** 2 + (cols - col) ** 2))
                 label = labels[rows[k], cols[k]]
         else:
-            label = _largest_inside(labels, stats[1:, cv2.CC_STAT_AREA])
+            area = np.bincount(labels.ravel(), minlength=n)[1:]  # pixels per region
+            label = _largest_inside(labels, area)
         chosen = labels == label
     rows = np.flatnonzero(chosen.any(axis=1))
     cols = np.flatnonzero(chosen.any(axis=0))
