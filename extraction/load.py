@@ -9,6 +9,7 @@ import stat
 from dataclasses import dataclass
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from topo_base.config import finite_number, finite_xy, is_integer, read_mapping
@@ -98,9 +99,12 @@ def classify(
         )
     if grey.dtype == np.uint8:
         # a table over the 256 grey values: the same decisions as map_server's float test
-        return _classes_of(
+        table = _classes_of(
             np.arange(256, dtype=np.float64), negate, occupied_thresh, free_thresh, mode
-        )[grey]
+        )
+        if grey.ndim == 2 and grey.size:
+            return cv2.LUT(np.ascontiguousarray(grey), table)  # table[grey], faster
+        return table[grey]
     return _classes_of(
         grey.astype(np.float64, copy=False), negate, occupied_thresh, free_thresh, mode
     )

@@ -14,22 +14,29 @@ import time
 
 import numpy as np
 
-from .kernels.chains import _walk_chains
+from .kernels.chains import _to_representatives, _walk_chains
 from .kernels.clusters import _remove_clusters
+from .kernels.components import _fill_small
 from .kernels.cover import _add_within, _served_alone, _served_once, served_alone, served_once
+from .kernels.gaps import _plug_gaps
 from .kernels.lines import _fit_window, _has_detour, _median_along, _route_length, median_along
 from .kernels.posts import _lower_to_points, lower_to_points
 from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _thin
+from .kernels.vertices import _label_vertices
 from .pipeline import extract
 from .stages.region import cut_speck_loops
 
 #: the numba entry points of the extraction (their callees compile with them)
 KERNELS = (
+    _fill_small,
+    _plug_gaps,
     _thin,
     _remove_clusters,
+    _label_vertices,
     _walk_chains,
+    _to_representatives,
     _add_within,
     _served_once,
     _served_alone,

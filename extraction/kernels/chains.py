@@ -1,6 +1,8 @@
-"""Chain walking (numba): the pixel routes between vertex pixels of a skeleton.
+"""Chain walking (numba): the pixel routes between vertex pixels of a skeleton, and
+their extension through the vertex clusters to the vertices' representative pixels.
 
-Arrays are padded by one background pixel (see :mod:`.thinning`).
+Arrays are padded by one background pixel (see :mod:`.thinning`); routes are flat
+pixel indices, concatenated, with offsets (route k is ``path[offsets[k]:offsets[k+1]]``).
 """
 
 from __future__ import annotations
@@ -82,6 +84,84 @@ def _walk_chains(img, label, vertex_pixels, drows, dcols):
         np.array(ends, dtype=np.int64),
         np.array(path, dtype=np.int64),
         np.array(offsets, dtype=np.int64),
+    )
+
+
+@njit(cache=True)
+def _cluster_route(label, w, start, goal, came, seen, queue, out):
+    """Append to ``out``, backwards, a shortest 8-connected route from ``start`` to ``goal``
+    through the pixels of their vertex cluster (flat ``label``): breadth first,
+    neighbours in raster order, each pixel reached from the first that reaches it.
+    ``seen`` (all 0, and left so), ``came`` and ``queue`` are scratch."""
+    vid = label[start]
+    seen[start] = 1
+    came[start] = -1
+    head = 0
+    tail = 1
+    queue[0] = start
+    while head < tail and not seen[goal]:
+        p = queue[head]
+        head += 1
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                q = p + dr * w + dc
+                if (dr or dc) and 0 <= q < label.shape[0] and label[q] == vid and not seen[q]:
+                    seen[q] = 1
+                    came[q] = p
+                    queue[tail] = q
+                    tail += 1
+    reached = seen[goal]
+    for i in range(tail):
+        seen[queue[i]] = 0
+    if not reached:
+        raise ValueError("vertex cluster is not 8-connected")
+    p = goal
+    while p >= 0:
+        out.append(p)
+        p = came[p]
+
+
+@njit(cache=True)
+def _to_representatives(label, w, reps, path, offsets):
+    """The chains (``path``, ``offsets``) lengthened at either end, where they leave a
+    vertex cluster from another of its pixels, by a route through the cluster from or
+    to its representative (``reps``, flat, per vertex id). Returns (path, offsets)."""
+    n = label.shape[0]
+    came = np.empty(n, np.int64)
+    seen = np.zeros(n, np.uint8)
+    queue = np.empty(n, np.int64)
+    out = [np.int64(0) for _ in range(0)]
+    route = [np.int64(0) for _ in range(0)]
+    new_offsets = np.empty(offsets.shape[0], np.int64)
+    new_offsets[0] = 0
+    for k in range(offsets.shape[0] - 1):
+        a = path[offsets[k]]
+        b = path[offsets[k + 1] - 1]
+        ra = reps[label[a]]
+        rb = reps[label[b]]
+        if a != ra:
+            route.clear()
+            _cluster_route(label, w, ra, a, came, seen, queue, route)
+            for i in range(len(route) - 1, 0, -1):  # from ra, a itself left out
+                out.append(route[i])
+        for i in range(offsets[k], offsets[k + 1]):
+            out.append(path[i])
+        if b != rb:
+            route.clear()
+            _cluster_route(label, w, b, rb, came, seen, queue, route)
+            for i in range(len(route) - 2, -1, -1):  # to rb, b itself left out
+                out.append(route[i])
+        new_offsets[k + 1] = len(out)
+    return np.array(out, dtype=np.int64), new_offsets
+
+
+def to_representatives(label: np.ndarray, reps: np.ndarray, path: np.ndarray, offsets):
+    """Python entry for :func:`_to_representatives` (padded int32 label image, -1 = not
+    a vertex)."""
+    w = label.shape[1]
+    flat = np.ascontiguousarray(label, dtype=np.int32).ravel()
+    return _to_representatives(
+        flat, w, np.ascontiguousarray(reps, dtype=np.int64), path, offsets.astype(np.int64)
     )
 
 
