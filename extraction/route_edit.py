@@ -29,6 +29,8 @@ MIN_SHIFT_PX = 1.5
 END_CLUSTER_GAP_PX = 2
 #: the lines out of a merged junction may touch each other this many pixels out of it
 MERGE_HUB = 2
+#: the (row, col) offsets of a pixel's 3x3 block
+_BLOCK_ROWS, _BLOCK_COLS = (a.ravel() for a in np.mgrid[-1:2, -1:2])
 
 
 def meeting_point(
@@ -85,9 +87,9 @@ class RouteEditor:
         self.skeleton, self.free, self.dist = skeleton, free, dist
         # routes and vertex pixel clusters through every pixel (routes may start at a
         # cluster's representative and leave from another of its pixels)
+        every = np.vstack([*(b.path for b in self.branches), *self.pixels, np.zeros((0, 2), int)])
         self.coverage = np.zeros(free.shape, dtype=np.int32)
-        for px in [b.path for b in self.branches] + self.pixels:
-            np.add.at(self.coverage, (px[:, 1], px[:, 0]), 1)
+        np.add.at(self.coverage, (every[:, 1], every[:, 0]), 1)
         self.incident: list[list[int]] = [[] for _ in self.positions]
         for i, b in enumerate(self.branches):
             self.incident[b.u].append(i)
@@ -246,33 +248,36 @@ def rewire(
     every = np.vstack([*heads, *lines])
     lo = np.maximum(every.min(axis=0) - 2, 0)
     hi = np.minimum(every.max(axis=0) + 3, (skeleton.shape[1], skeleton.shape[0]))
+    drawn = np.vstack(lines)
+    if not free[drawn[:, 1], drawn[:, 0]].all():
+        return False
     cover = coverage[lo[1] : hi[1], lo[0] : hi[0]]
     window = skeleton[lo[1] : hi[1], lo[0] : hi[0]]
     saved = cover.copy(), window.copy()
-    for hd in heads:
-        np.subtract.at(cover, (hd[:, 1] - lo[1], hd[:, 0] - lo[0]), 1)
+    old = np.vstack(heads) - lo
+    np.subtract.at(cover, (old[:, 1], old[:, 0]), 1)
     rest = cover > 0
+    # which line's pixels (beyond its hub) each pixel is: -1 none, -2 several
+    owner = np.full(cover.shape, -1, dtype=np.int64)
+    for k, line in enumerate(lines):
+        tail = line[1 + hub :] - lo
+        mine = owner[tail[:, 1], tail[:, 0]]
+        owner[tail[:, 1], tail[:, 0]] = np.where(mine == -1, k, -2)
     ok = True
     for k, line in enumerate(lines):
-        if not free[line[:, 1], line[:, 0]].all():
-            ok = False
-            break
-        blocked = rest.copy()
-        for j, other in enumerate(lines):
-            if j != k:
-                blocked[other[1 + hub :, 1] - lo[1], other[1 + hub :, 0] - lo[0]] = True
         inner = line[hub:-1]
         if end_cluster is not None and k == len(lines) - 1:
             # a line into an existing vertex meets that vertex's routes next to it
             gap = np.abs(inner[:, None, :] - end_cluster[None, :, :]).max(axis=2).min(axis=1)
             inner = inner[gap > END_CLUSTER_GAP_PX]
         inner = inner - lo
+        blocked = rest | ((owner != -1) & (owner != k))
         if len(inner) and touches(blocked, inner[:, 0], inner[:, 1]):
             ok = False
             break
     if ok:
-        for line in lines:
-            np.add.at(cover, (line[:, 1] - lo[1], line[:, 0] - lo[0]), 1)
+        new = drawn - lo
+        np.add.at(cover, (new[:, 1], new[:, 0]), 1)
         window[...] = cover > 0
         block = window[:-1, :-1] & window[1:, :-1] & window[:-1, 1:] & window[1:, 1:]
         ok = not block.any()
@@ -283,9 +288,7 @@ def rewire(
 
 def touches(mask: np.ndarray, cols: np.ndarray, rows: np.ndarray) -> bool:
     """Whether any of the pixels (cols, rows) has a set pixel of ``mask`` in its 3x3 block."""
-    padded = np.pad(mask, 1)
-    for dr in (-1, 0, 1):
-        for dc in (-1, 0, 1):
-            if padded[rows + 1 + dr, cols + 1 + dc].any():
-                return True
-    return False
+    r = (rows[:, None] + _BLOCK_ROWS).ravel()
+    c = (cols[:, None] + _BLOCK_COLS).ravel()
+    inside = (r >= 0) & (r < mask.shape[0]) & (c >= 0) & (c < mask.shape[1])
+    return bool(mask[r[inside], c[inside]].any())

@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .nx import to_networkx
+from .routes import end_offsets, path_lengths
 
 DIRECTIONS: tuple[str, ...] = ("N", "NE", "E", "SE", "S", "SW", "W", "NW")
 DIRECTION_INDEX: dict[str, int] = {d: i for i, d in enumerate(DIRECTIONS)}
@@ -254,23 +255,16 @@ def build_graph(
     # out first come, first served, so the result depends only on the input order
     pending: list[list[tuple[float, int, int]]] = [[] for _ in positions]
     edges: list[Edge] = []
-    for k, (u, v, path) in enumerate(edge_list):
-        u, v = int(u), int(v)
-        steps, length = path_length(path)
-        edges.append(Edge(u, v, max(1, steps), length, -1, -1, path))
-        for end, vid in ((0, u), (1, v)):
-            p = path if end == 0 else path[::-1]
-            if direction_px is None:
-                j = min(direction_lookahead, len(p) - 1)
-            else:
-                j = min(int(np.searchsorted(arc_lengths(p), direction_px)), len(p) - 1)
-            origin = np.asarray(positions[vid], dtype=float)
-            dcol, drow = (p[j] - origin) if j > 0 else (0.0, 0.0)
-            if dcol == 0 and drow == 0:
-                # Degenerate (vertex on its own route pixel): use the far end.
-                far = positions[v] if end == 0 else positions[u]
-                dcol, drow = far[0] - origin[0], far[1] - origin[1]
-            pending[vid].append((bearing_angle(dcol, drow), k, end))
+    ends = np.array([(u, v) for u, v, _ in edge_list], dtype=np.int64).reshape(-1, 2)
+    paths = [path for _, _, path in edge_list]
+    steps, lengths = path_lengths(paths)
+    offsets = end_offsets(positions, ends, paths, direction_lookahead, direction_px)
+    for k, ((u, v), path, (off_u, off_v)) in enumerate(
+        zip(ends.tolist(), paths, offsets.tolist(), strict=True)
+    ):
+        edges.append(Edge(u, v, max(1, steps[k]), lengths[k], -1, -1, path))
+        pending[u].append((bearing_angle(*off_u), k, 0))
+        pending[v].append((bearing_angle(*off_v), k, 1))
     for vid, items in enumerate(pending):
         if len(items) > MAX_DEGREE:
             raise ValueError(
@@ -329,8 +323,15 @@ def nearest_free_octant(angle: float, taken) -> int | None:
     """The octant (0 = N, clockwise) nearest in angle to ``angle`` (degrees clockwise from
     N) that is not in ``taken``, None if all eight are. A tie goes clockwise: to the
     octant reached by turning clockwise from ``angle``."""
+    candidates = range(8)
+    if 0.0 <= angle < 360.0:
+        # only the two octants either side of the angle are within 22.5 degrees of it
+        low = int(angle // 45.0) % 8
+        pair = (low, low + 1) if low < 7 else (0, 7)
+        if pair[0] not in taken and pair[1] not in taken:
+            candidates = pair
     best, best_gap = None, math.inf
-    for o in range(8):
+    for o in candidates:
         if o in taken:
             continue
         gap = octant_gap(o, angle)

@@ -32,7 +32,10 @@ def with_vertices_only(skeleton: np.ndarray, positions: list[tuple[int, int]]) -
     held[0] = False
     if held[1:].all():
         return skeleton
-    return held[labels]
+    on = np.flatnonzero(skeleton)  # the skeleton is sparse: look up its pixels only
+    out = np.zeros(skeleton.shape, dtype=bool)
+    out.ravel()[on[held[labels.ravel()[on]]]] = True
+    return out
 
 
 def to_graph(

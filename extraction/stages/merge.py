@@ -65,36 +65,57 @@ def merge_close_junctions(
     """
     ed = RouteEditor(sk, skeleton.copy(), free, dist)
     keep = np.ones(len(sk.positions), dtype=bool)
-    refused: set[int] = set()
+    links = _Links(ed)
     while True:
-        link = _shortest_link(ed, factor, length_px, refused)
+        link = links.shortest(factor, length_px)
         if link is None:
             break
         b = ed.branches[link]
         if _merge(ed, b.u, b.v, link, near, far, fallback, tolerance, max_shift):
             keep[b.v] = False
+            links.merged(ed, b.u, b.v, link)
         else:
-            refused.add(link)
+            links.open[link] = False
     return renumber(ed.result(), keep), ed.skeleton
 
 
-def _shortest_link(
-    ed: RouteEditor, factor: float, length_px: float, refused: set[int]
-) -> int | None:
-    """The shortest branch between two junctions that qualifies for a merge, or None."""
-    best, best_len = None, np.inf
-    deg = np.array([len(i) for i in ed.incident])
-    clear = ed.clearances()
-    for i, b in enumerate(ed.branches):
-        if b is None or i in refused or b.u == b.v or deg[b.u] < 3 or deg[b.v] < 3:
-            continue
-        if deg[b.u] + deg[b.v] - 2 > MAX_DEGREE:
-            continue
-        limit = max(factor * max(clear[b.u], clear[b.v]), length_px)
-        if b.length >= limit or b.length >= best_len:
-            continue
-        best, best_len = i, b.length
-    return best
+class _Links:
+    """The merge candidates as arrays, kept in step with a RouteEditor: per branch its
+    ends, length and whether it is still open (not merged away nor refused), per vertex
+    its degree and clearance."""
+
+    def __init__(self, ed: RouteEditor):
+        alive = [b for b in ed.branches if b is not None]
+        self.open = np.array([b is not None for b in ed.branches], dtype=bool)
+        self.u = np.zeros(len(ed.branches), dtype=np.int64)
+        self.v = np.zeros(len(ed.branches), dtype=np.int64)
+        self.length = np.full(len(ed.branches), np.inf)
+        self.u[self.open] = [b.u for b in alive]
+        self.v[self.open] = [b.v for b in alive]
+        self.length[self.open] = [b.length for b in alive]
+        self.deg = np.array([len(i) for i in ed.incident], dtype=np.int64)
+        self.clear = ed.clearances()
+
+    def shortest(self, factor: float, length_px: float) -> int | None:
+        """The first of the shortest open branches between two junctions (degree >= 3,
+        merged degree at most ``MAX_DEGREE``) shorter than ``factor`` x their larger
+        clearance or ``length_px``, or None."""
+        du, dv = self.deg[self.u], self.deg[self.v]
+        limit = np.maximum(factor * np.maximum(self.clear[self.u], self.clear[self.v]), length_px)
+        ok = self.open & (self.u != self.v) & (du >= 3) & (dv >= 3)
+        ok &= (du + dv - 2 <= MAX_DEGREE) & (self.length < limit)
+        if not ok.any():
+            return None
+        return int(np.argmin(np.where(ok, self.length, np.inf)))
+
+    def merged(self, ed: RouteEditor, keep: int, gone: int, link: int) -> None:
+        """Take in :meth:`RouteEditor.merge` of ``gone`` into ``keep`` over ``link``."""
+        self.open[link] = False
+        for i in ed.incident[keep]:
+            b = ed.branches[i]
+            self.u[i], self.v[i], self.length[i] = b.u, b.v, b.length
+        self.deg[keep], self.deg[gone] = len(ed.incident[keep]), 0
+        self.clear[keep] = ed.clearance(keep)
 
 
 def _merge(

@@ -9,6 +9,9 @@ from ..branches import Branch, Skeleton
 from ..graph import arc_lengths
 from ..state import State
 
+#: a bound on a route step's length (sqrt(2) px, with room for rounding)
+STEP_BOUND_PX = 1.5
+
 
 def run(state: State) -> None:
     """Replaces ``branches`` (when ``max_edge_length_m`` is set)."""
@@ -23,6 +26,9 @@ def subdivide(sk: Skeleton, max_edge_length_px: float) -> Skeleton:
     positions = list(sk.positions)
     pixels = list(sk.vertex_pixels)
     for b in sk.branches:
+        if STEP_BOUND_PX * (len(b.path) - 1) <= max_edge_length_px:
+            out.append(b)  # no longer than the limit: a step is at most sqrt(2) px
+            continue
         length = b.length
         parts = int(np.ceil(length / max_edge_length_px)) if length > max_edge_length_px else 1
         parts = min(parts, max(1, len(b.path) - 1))
