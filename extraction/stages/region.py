@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 
 from ..errors import ExtractionError
+from ..kernels.holes import region_holes
 from ..kernels.speck_cuts import narrowest_cuts
 from ..state import Region, State
 
@@ -180,15 +181,13 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
     out = mask.copy()
     reach = None  # the largest distance of a region pixel to the rim, once known
     for _ in range(CUT_ROUNDS):
-        n, comp = cv2.connectedComponents((~out).astype(np.uint8), connectivity=4)
-        outer = np.unique(outermost(comp))
-        content = np.bincount(comp[blocked & ~out], minlength=n)
+        n, comp, content, outer, boxes = region_holes(out, blocked)
         small = content < max_area_px
         small[outer] = False
         small[0] = False  # label 0 is the region itself
         if not small.any():
             break
-        boxes = None if reach is None else _hole_boxes(comp, small, reach)
+        boxes = None if reach is None else _hole_boxes(boxes, small, reach, out.shape)
         lines = []
         if boxes is None:  # one transform of the whole region
             lines, reach = _cuts_in(out, comp, small, (0, out.shape[0], 0, out.shape[1]))
@@ -211,31 +210,30 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
 CHAMFER_SLACK = 1.05
 
 
-def _hole_boxes(comp, small, reach):
+def _hole_boxes(boxes, small, reach, shape):
     """(hole, (top, bottom, left, right)) crops that hold every pixel whose label could
-    decide each small hole's cut: the hole's box grown by twice ``reach``, the largest
-    distance of a region pixel to the rim (a pixel of the hole's share lies within
-    that distance of it, and its label comes from within its own distance); None if
-    one transform of the whole region costs less."""
-    rows, cols = np.nonzero(small[comp])
-    labels = comp[rows, cols]
-    holes = np.flatnonzero(small)
-    at = np.searchsorted(holes, labels)
-    top = np.full(len(holes), comp.shape[0])
-    left = np.full(len(holes), comp.shape[1])
-    bottom, right = np.zeros(len(holes), int), np.zeros(len(holes), int)
-    np.minimum.at(top, at, rows)
-    np.minimum.at(left, at, cols)
-    np.maximum.at(bottom, at, rows + 1)
-    np.maximum.at(right, at, cols + 1)
+    decide each small hole's cut: the hole's box (``boxes``, per label) grown by twice
+    ``reach``, the largest distance of a region pixel to the rim (a pixel of the
+    hole's share lies within that distance of it, and its label comes from within its
+    own distance); None if one transform of the whole region costs less."""
     grow = int(np.ceil(2 * reach * CHAMFER_SLACK)) + 8
-    h, w = comp.shape
-    boxes = [
-        (int(hole), (max(t - grow, 0), min(b + grow, h), max(lf - grow, 0), min(r + grow, w)))
-        for hole, t, b, lf, r in zip(holes, top, bottom, left, right, strict=True)
-    ]
-    area = sum((b - t) * (r - lf) for _, (t, b, lf, r) in boxes)
-    return boxes if 2 * area < h * w else None
+    h, w = shape
+    crops = []
+    for hole in np.flatnonzero(small).tolist():
+        top, bottom, left, right = (int(v) for v in boxes[hole])
+        crops.append(
+            (
+                hole,
+                (
+                    max(top - grow, 0),
+                    min(bottom + grow, h),
+                    max(left - grow, 0),
+                    min(right + grow, w),
+                ),
+            )
+        )
+    area = sum((b - t) * (r - lf) for _, (t, b, lf, r) in crops)
+    return crops if 2 * area < h * w else None
 
 
 def _cuts_in(out, comp, small, box):
