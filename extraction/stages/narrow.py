@@ -37,7 +37,10 @@ def drop_narrow_loops(
     if max_clearance_px <= 0 or not sk.branches:
         return sk, np.zeros((0, 2), np.int64)
     sk = sk.copy()
-    narrowest = [float(dist[b.path[:, 1], b.path[:, 0]].min()) for b in sk.branches]
+    # every route's least clearance, from one gather over all their pixels
+    routes = np.vstack([b.path for b in sk.branches])
+    starts = np.cumsum([0] + [len(b.path) for b in sk.branches[:-1]])
+    narrowest = np.minimum.reduceat(dist[routes[:, 1], routes[:, 0]], starts).tolist()
     order = [i for i in np.argsort(narrowest, kind="stable") if narrowest[i] < max_clearance_px]
     # Dropping the narrowest first while the ends stay joined is reverse-delete: it keeps
     # what Kruskal keeps going the other way (union-find, widest first, the other
