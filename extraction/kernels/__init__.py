@@ -4,9 +4,16 @@
   definitions (simple points, popcounts, branches, Zhang-Suen's deletion tests);
 - :mod:`.thinning`: distance-ordered homotopic thinning;
 - :mod:`.clusters`: removal of 2x2 blocks without changing connectivity;
-- :mod:`.chains`: walking the skeleton's chains from vertex pixel to vertex pixel.
+- :mod:`.chains`: walking the skeleton's chains from vertex pixel to vertex pixel;
+- :mod:`.vertices`: vertex pixels, junction clusters and their representatives;
+- :mod:`.components`, :mod:`.gaps`: small blobs and holes filled, diagonal gaps plugged;
+- :mod:`.holes`, :mod:`.speck_cuts`: the region's holes and each small one's cut;
+- :mod:`.ridges`, :mod:`.posts`: the thinning's anchors and open-space clearance;
+- :mod:`.cover`: cells within a chamfer distance of routes (frontiers, serving);
+- :mod:`.lines`: route lengths, detours, median clearances and fitted lines.
 
-Arrays are padded by one background pixel, uint8 0/1, flat index ``r * w + c``.
+The thinning, cluster and chain kernels take arrays padded by one background pixel,
+uint8 0/1, flat index ``r * w + c``; each other module states its own arrays.
 """
 
 from .chains import walk_chains
