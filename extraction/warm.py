@@ -24,7 +24,7 @@ from .kernels.lines import _fit_window, _has_detour, _median_along, _route_lengt
 from .kernels.posts import _lower_to_points, lower_to_points
 from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
-from .kernels.thinning import _thin
+from .kernels.thinning import _priority_order, _thin
 from .kernels.vertices import _label_vertices
 from .pipeline import extract
 from .stages.region import cut_speck_loops
@@ -33,6 +33,7 @@ from .stages.region import cut_speck_loops
 KERNELS = (
     _fill_small,
     _plug_gaps,
+    _priority_order,
     _thin,
     _remove_clusters,
     _label_vertices,

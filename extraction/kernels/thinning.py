@@ -69,6 +69,26 @@ def _thin(img, order, priority, protect, simple, popcount, drows, dcols):
     return removed
 
 
+@njit(cache=True)
+def _priority_order(img, priority, steps, max_key):
+    """The flat indices of ``img``'s set pixels by ascending key min(priority x steps,
+    max_key) truncated to an integer, raster order among equal keys: a counting sort."""
+    n = img.shape[0]
+    start = np.zeros(max_key + 2, np.int64)
+    for p in range(n):
+        if img[p]:
+            start[int(min(priority[p] * steps, max_key)) + 1] += 1
+    for k in range(1, max_key + 2):
+        start[k] += start[k - 1]
+    order = np.empty(start[max_key + 1], np.int64)
+    for p in range(n):
+        if img[p]:
+            k = int(min(priority[p] * steps, max_key))
+            order[start[k]] = p
+            start[k] += 1
+    return order
+
+
 def thin_ordered(mask: np.ndarray, priority: np.ndarray, protect: np.ndarray | None = None):
     """Homotopic thinning of a padded mask, removing simple points in priority order.
 
@@ -78,11 +98,9 @@ def thin_ordered(mask: np.ndarray, priority: np.ndarray, protect: np.ndarray | N
     (Pudney's distance-ordered homotopic thinning). Returns the thinned uint8
     image (a new array) and the number of pixels removed.
     """
-    img = mask.astype(np.uint8).copy()
+    img = mask.astype(np.uint8)  # a new array
     flat = priority.ravel()
-    fg = np.flatnonzero(img.ravel())
-    key = np.minimum(flat[fg] * PRIORITY_STEPS_PER_PX, MAX_PRIORITY_KEY).astype(np.uint16)
-    order = fg[np.argsort(key, kind="stable")].astype(np.int64)
+    order = _priority_order(img.ravel(), flat, PRIORITY_STEPS_PER_PX, MAX_PRIORITY_KEY)
     prot = np.zeros_like(img) if protect is None else protect.astype(np.uint8)
     weights = flat.astype(np.float32, copy=False)
     removed = _thin(img, order, weights, prot, SIMPLE, POPCOUNT, DROWS, DCOLS)

@@ -97,3 +97,25 @@ def test_thin_preserves_topology_of_a_blob_with_two_holes():
     sk = skeleton_of(free)
     assert n_fg8(sk) == 1 and n_bg4(sk) == 3
     assert not has_2x2(sk)
+
+
+def test_priority_order_is_a_stable_sort_by_key():
+    """The thinning's visiting order: set pixels by 1/16-px clearance key, raster order
+    among equal keys (what np.argsort(kind="stable") gives)."""
+    from extraction.kernels.thinning import MAX_PRIORITY_KEY, PRIORITY_STEPS_PER_PX, _priority_order
+
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        n = int(rng.integers(1, 3000))
+        img = (rng.random(n) < 0.4).astype(np.uint8)
+        priority = (np.round(rng.random(n) * 800) / 16).astype(np.float32)  # many ties
+        priority[: n // 5] = rng.random(n // 5).astype(np.float32) * 9000  # beyond the cap
+        fg = np.flatnonzero(img)
+        key = np.minimum(priority[fg] * PRIORITY_STEPS_PER_PX, MAX_PRIORITY_KEY).astype(np.uint16)
+        expected = fg[np.argsort(key, kind="stable")]
+        got = _priority_order(img, priority, PRIORITY_STEPS_PER_PX, MAX_PRIORITY_KEY)
+        np.testing.assert_array_equal(got, expected)
+    by_hand = _priority_order(
+        np.array([1, 1, 0, 1], np.uint8), np.array([2.0, 0.5, 0.0, 0.5], np.float32), 16.0, 65535
+    )
+    assert by_hand.tolist() == [1, 3, 0]
