@@ -19,7 +19,7 @@ from .kernels.clusters import _remove_clusters
 from .kernels.components import _fill_small
 from .kernels.cover import _add_within, _served_alone, _served_once, served_alone, served_once
 from .kernels.gaps import _plug_gaps
-from .kernels.holes import _holes
+from .kernels.holes import _holes, _label_box
 from .kernels.lines import _fit_window, _has_detour, _median_along, _route_length, median_along
 from .kernels.posts import _lower_to_points, lower_to_points
 from .kernels.ridges import _ridges
@@ -44,6 +44,7 @@ KERNELS = (
     _served_alone,
     _fit_window,
     _holes,
+    _label_box,
     _narrowest_cuts,
     _ridges,
     _route_length,

@@ -1,6 +1,7 @@
 """The non-region components of a region mask (numba), 4-connected, with what the speck
 cuts ask of each: how many map-blocked pixels it holds, whether it reaches the image's
-border, and its bounding box.
+border, and its bounding box; and the box of one label of a label image (the chosen
+region's).
 
 Each row's runs of non-region pixels are joined (union-find) to the runs of the row
 above that share a column with them; labels 1.. go to the components in raster order
@@ -94,3 +95,24 @@ def region_holes(region: np.ndarray, blocked: np.ndarray):
     return _holes(
         np.ascontiguousarray(region, dtype=np.bool_), np.ascontiguousarray(blocked, dtype=np.bool_)
     )
+
+
+@njit(cache=True)
+def _label_box(labels, label):
+    h, w = labels.shape
+    top, bottom, left, right = h, 0, w, 0
+    for r in range(h):
+        for c in range(w):
+            if labels[r, c] == label:
+                top = min(top, r)
+                bottom = r + 1
+                left = min(left, c)
+                right = max(right, c + 1)
+    return top, bottom, left, right
+
+
+def label_box(labels: np.ndarray, label: int) -> tuple[int, int, int, int]:
+    """(top, bottom, left, right) of the pixels of ``labels`` equal to ``label``, bottom
+    and right excluded; (h, 0, w, 0) if there are none."""
+    top, bottom, left, right = _label_box(np.ascontiguousarray(labels), int(label))
+    return int(top), int(bottom), int(left), int(right)

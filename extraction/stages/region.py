@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 
 from ..errors import ExtractionError
-from ..kernels.holes import region_holes
+from ..kernels.holes import label_box, region_holes
 from ..kernels.speck_cuts import narrowest_cuts
 from ..state import Region, State
 
@@ -123,7 +123,9 @@ def select_region(
         else:
             area = np.bincount(labels.ravel(), minlength=n)[1:]  # pixels per region
             label = _largest_inside(labels, area)
-        chosen = labels == label
+        top, bottom, left, right = label_box(labels, label)
+        mask = np.pad(labels[top:bottom, left:right] == label, 1)
+        return Region(mask, top, left)
     rows = np.flatnonzero(chosen.any(axis=1))
     cols = np.flatnonzero(chosen.any(axis=0))
     top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1

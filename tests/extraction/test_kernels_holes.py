@@ -7,7 +7,7 @@ import cv2
 import numpy as np
 import pytest
 
-from extraction.kernels.holes import region_holes
+from extraction.kernels.holes import label_box, region_holes
 
 
 def test_region_holes_by_hand():
@@ -56,3 +56,21 @@ def test_region_holes_match_opencv():
 def test_region_holes_refuses_mismatched_shapes():
     with pytest.raises(ValueError, match="differ"):
         region_holes(np.ones((3, 3), bool), np.ones((3, 4), bool))
+
+
+def test_label_box_by_hand_and_against_numpy():
+    labels = np.zeros((5, 7), np.int32)
+    labels[1:3, 2:4] = 2
+    labels[4, 6] = 2
+    labels[0, 0] = 1
+    assert label_box(labels, 2) == (1, 5, 2, 7)
+    assert label_box(labels, 1) == (0, 1, 0, 1)
+    assert label_box(labels, 3) == (5, 0, 7, 0)  # no such label
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        labels = rng.integers(0, 4, (int(rng.integers(1, 40)), int(rng.integers(1, 40)))).astype(
+            np.int32
+        )
+        rows, cols = np.nonzero(labels == 3)
+        if len(rows):
+            assert label_box(labels, 3) == (rows.min(), rows.max() + 1, cols.min(), cols.max() + 1)
