@@ -20,6 +20,7 @@ import numpy as np
 from .branches import Branch, Skeleton
 from .graph import pixel_line
 from .kernels.lines import fit_window
+from .kernels.rewire import rewire_routes
 
 #: lines whose normal matrix is this ill-conditioned are nearly parallel: no meeting point
 MAX_CONDITION = 1e3
@@ -29,8 +30,6 @@ MIN_SHIFT_PX = 1.5
 END_CLUSTER_GAP_PX = 2
 #: the lines out of a merged junction may touch each other this many pixels out of it
 MERGE_HUB = 2
-#: the (row, col) offsets of a pixel's 3x3 block
-_BLOCK_ROWS, _BLOCK_COLS = (a.ravel() for a in np.mgrid[-1:2, -1:2])
 
 
 def meeting_point(
@@ -245,50 +244,6 @@ def rewire(
     ``coverage`` counts the routes through every pixel; in the edited window the
     skeleton becomes exactly the covered pixels (the old junction's leftovers go).
     """
-    every = np.vstack([*heads, *lines])
-    lo = np.maximum(every.min(axis=0) - 2, 0)
-    hi = np.minimum(every.max(axis=0) + 3, (skeleton.shape[1], skeleton.shape[0]))
-    drawn = np.vstack(lines)
-    if not free[drawn[:, 1], drawn[:, 0]].all():
-        return False
-    cover = coverage[lo[1] : hi[1], lo[0] : hi[0]]
-    window = skeleton[lo[1] : hi[1], lo[0] : hi[0]]
-    saved = cover.copy(), window.copy()
-    old = np.vstack(heads) - lo
-    np.subtract.at(cover, (old[:, 1], old[:, 0]), 1)
-    rest = cover > 0
-    # which line's pixels (beyond its hub) each pixel is: -1 none, -2 several
-    owner = np.full(cover.shape, -1, dtype=np.int64)
-    for k, line in enumerate(lines):
-        tail = line[1 + hub :] - lo
-        mine = owner[tail[:, 1], tail[:, 0]]
-        owner[tail[:, 1], tail[:, 0]] = np.where(mine == -1, k, -2)
-    ok = True
-    for k, line in enumerate(lines):
-        inner = line[hub:-1]
-        if end_cluster is not None and k == len(lines) - 1:
-            # a line into an existing vertex meets that vertex's routes next to it
-            gap = np.abs(inner[:, None, :] - end_cluster[None, :, :]).max(axis=2).min(axis=1)
-            inner = inner[gap > END_CLUSTER_GAP_PX]
-        inner = inner - lo
-        blocked = rest | ((owner != -1) & (owner != k))
-        if len(inner) and touches(blocked, inner[:, 0], inner[:, 1]):
-            ok = False
-            break
-    if ok:
-        new = drawn - lo
-        np.add.at(cover, (new[:, 1], new[:, 0]), 1)
-        window[...] = cover > 0
-        block = window[:-1, :-1] & window[1:, :-1] & window[:-1, 1:] & window[1:, 1:]
-        ok = not block.any()
-    if not ok:
-        cover[...], window[...] = saved
-    return ok
-
-
-def touches(mask: np.ndarray, cols: np.ndarray, rows: np.ndarray) -> bool:
-    """Whether any of the pixels (cols, rows) has a set pixel of ``mask`` in its 3x3 block."""
-    r = (rows[:, None] + _BLOCK_ROWS).ravel()
-    c = (cols[:, None] + _BLOCK_COLS).ravel()
-    inside = (r >= 0) & (r < mask.shape[0]) & (c >= 0) & (c < mask.shape[1])
-    return bool(mask[r[inside], c[inside]].any())
+    return rewire_routes(
+        skeleton, coverage, free, heads, lines, end_cluster, hub, END_CLUSTER_GAP_PX
+    )

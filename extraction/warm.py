@@ -22,6 +22,7 @@ from .kernels.gaps import _plug_gaps
 from .kernels.holes import _holes, _label_box
 from .kernels.lines import _fit_window, _has_detour, _median_along, _route_length, median_along
 from .kernels.posts import _lower_to_points, lower_to_points
+from .kernels.rewire import _rewire
 from .kernels.ridges import _ridges
 from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _priority_order, _thin
@@ -47,6 +48,7 @@ KERNELS = (
     _label_box,
     _narrowest_cuts,
     _ridges,
+    _rewire,
     _route_length,
     _median_along,
     _has_detour,
