@@ -28,6 +28,7 @@ from .kernels.speck_cuts import _narrowest_cuts
 from .kernels.thinning import _priority_order, _thin
 from .kernels.vertices import _label_vertices
 from .pipeline import extract
+from .route_edit import rewire
 from .stages.region import cut_speck_loops
 
 #: the numba entry points of the extraction (their callees compile with them)
@@ -90,6 +91,10 @@ def warm() -> tuple[float, list[str]]:
     corridor[1:8, 1:14] = True
     corridor[3, 6] = False
     cut_speck_loops(corridor, ~corridor, 5)
+    # a junction's lines redrawn (the tiny map's junctions stay where they are)
+    rewire(
+        np.zeros((8, 8), bool), np.zeros((8, 8), np.int32), np.ones((8, 8), bool), [route], [route]
+    )
     # a narrow dead end's median clearance, and posts in open space: the tiny map has none
     median_along(np.zeros((2, 2), np.float32), np.array([[0, 0], [1, 1]]))
     lower_to_points(np.zeros((4, 4), np.float32), np.array([[1, 1]]), 2.0)
