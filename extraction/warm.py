@@ -92,9 +92,7 @@ def warm() -> tuple[float, list[str]]:
     corridor[3, 6] = False
     cut_speck_loops(corridor, ~corridor, 5)
     # a junction's lines redrawn (the tiny map's junctions stay where they are)
-    rewire(
-        np.zeros((8, 8), bool), np.zeros((8, 8), np.int32), np.ones((8, 8), bool), [route], [route]
-    )
+    rewire(np.zeros((48, 48), bool), np.zeros((48, 48), np.int32), _tiny_map(), [route], [route])
     # a narrow dead end's median clearance, and posts in open space: the tiny map has none
     median_along(np.zeros((2, 2), np.float32), np.array([[0, 0], [1, 1]]))
     lower_to_points(np.zeros((4, 4), np.float32), np.array([[1, 1]]), 2.0)
