@@ -32,11 +32,17 @@ def ring_code(img, r, c, drows, dcols):
     return code
 
 
+#: the bits of a pixel's state in the thinning loop: one byte read per neighbour
+FG, PROTECTED, DONE, QUEUED = 1, 2, 4, 8
+
+
 @njit(cache=True)
 def _thin(img, order, priority, protect, simple, popcount, drows, dcols):
     h, w = img.shape
-    done = np.zeros(h * w, dtype=np.uint8)
-    queued = np.zeros(h * w, dtype=np.uint8)
+    state = np.empty((h, w), dtype=np.uint8)
+    for r in range(h):
+        for c in range(w):
+            state[r, c] = (FG if img[r, c] else 0) | (PROTECTED if protect[r, c] else 0)
     heap = [(np.float32(0.0), np.int64(0))]
     heap.pop()
     i = 0
@@ -45,27 +51,36 @@ def _thin(img, order, priority, protect, simple, popcount, drows, dcols):
     while i < n or len(heap) > 0:
         if len(heap) > 0 and (i >= n or heap[0][0] <= priority[order[i]]):
             p = heapq.heappop(heap)[1]
-            queued[p] = 0
+            r = p // w
+            c = p - r * w
+            state[r, c] &= ~QUEUED
         else:
             p = order[i]
             i += 1
-        done[p] = 1
-        r = p // w
-        c = p - r * w
-        if img[r, c] == 0 or protect[r, c]:
+            r = p // w
+            c = p - r * w
+        s = state[r, c] | DONE
+        state[r, c] = s
+        if not (s & FG) or s & PROTECTED:
             continue
-        code = ring_code(img, r, c, drows, dcols)
+        code = 0
+        for k in range(8):
+            if state[r + drows[k], c + dcols[k]] & FG:
+                code |= 1 << k
         if popcount[code] < 2 or simple[code] == 0:
             continue
-        img[r, c] = 0
+        state[r, c] = s & ~FG
         removed += 1
         for k in range(8):
             rr = r + drows[k]
             cc = c + dcols[k]
-            q = rr * w + cc
-            if img[rr, cc] and done[q] and not queued[q] and not protect[rr, cc]:
-                queued[q] = 1
-                heapq.heappush(heap, (priority[q], np.int64(q)))
+            t = state[rr, cc]
+            if t & FG and t & DONE and not (t & QUEUED) and not (t & PROTECTED):
+                state[rr, cc] = t | QUEUED
+                heapq.heappush(heap, (priority[rr * w + cc], np.int64(rr * w + cc)))
+    for r in range(h):
+        for c in range(w):
+            img[r, c] = state[r, c] & FG
     return removed
 
 
