@@ -123,23 +123,22 @@ def _add_within(count, pixels, r0, c0, r1, c1, widths, sign):
                 count[r0 + y, c0 + x] += sign
 
 
+def _in_window(pixels: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """The kernels' window arguments: the (k, 2) ``pixels`` inside ``lo``..``hi`` ((col,
+    row) corners, ``hi`` excluded), then the window's first row, first col, row and col
+    ends."""
+    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
+    pixels = np.ascontiguousarray(pixels[inside], dtype=np.int64)
+    return pixels, int(lo[1]), int(lo[0]), int(hi[1]), int(hi[0])
+
+
 def add_within(
     count: np.ndarray, pixels: np.ndarray, lo: np.ndarray, hi: np.ndarray, radius: float, sign: int
 ) -> None:
     """In place: add ``sign`` to the int32 ``count``'s cells in the window ``lo``..``hi``
     ((col, row) corners, ``hi`` excluded) that lie within ``radius`` of the (k, 2)
     ``pixels`` in the window (no mask is made)."""
-    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
-    _add_within(
-        count,
-        np.ascontiguousarray(pixels[inside], dtype=np.int64),
-        int(lo[1]),
-        int(lo[0]),
-        int(hi[1]),
-        int(hi[0]),
-        half_widths(radius),
-        int(sign),
-    )
+    _add_within(count, *_in_window(pixels, lo, hi), half_widths(radius), int(sign))
 
 
 @njit(cache=True)
@@ -168,16 +167,4 @@ def served_once(
 ) -> int:
     """How many cells of the window ``lo``..``hi`` lie within ``radius`` of the (k, 2)
     ``pixels`` in it, are ``free`` and have ``count`` 1 (no other route near them)."""
-    inside = np.all((pixels >= lo) & (pixels < hi), axis=1)
-    return int(
-        _served_once(
-            count,
-            free,
-            np.ascontiguousarray(pixels[inside], dtype=np.int64),
-            int(lo[1]),
-            int(lo[0]),
-            int(hi[1]),
-            int(hi[0]),
-            half_widths(radius),
-        )
-    )
+    return int(_served_once(count, free, *_in_window(pixels, lo, hi), half_widths(radius)))

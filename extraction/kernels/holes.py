@@ -3,9 +3,9 @@ cuts ask of each: how many map-blocked pixels it holds, whether it reaches the i
 border, and its bounding box; and the box of one label of a label image (the chosen
 region's).
 
-Each row's runs of non-region pixels are joined (union-find) to the runs of the row
-above that share a column with them; labels 1.. go to the components in raster order
-of their first pixel (the region's pixels are 0), as OpenCV's labelling numbers them.
+The components come from the shared row-run labelling (:mod:`.runs`), 4-connected;
+labels 1.. go to them in raster order of their first pixel (the region's pixels are
+0), as OpenCV's labelling numbers them.
 """
 
 from __future__ import annotations
@@ -13,54 +13,26 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .components import _root
+from .runs import _row_runs
+
+#: the runs of a bool region image that are its holes: the pixels that are not in it
+NOT_REGION = np.array([1] + [0] * 255, np.uint8)
+NO_FLAG = np.zeros(256, np.uint8)
 
 
 @njit(cache=True)
-def _holes(region, blocked):
+def _holes(region, blocked, not_region, no_flag):
     h, w = region.shape
-    cap = h * ((w + 1) // 2) + h
-    row = np.empty(cap, np.int32)
-    start = np.empty(cap, np.int32)
-    end = np.empty(cap, np.int32)
-    parent = np.empty(cap, np.int64)
-    n = 0
-    above_lo = above_hi = 0
-    for r in range(h):
-        lo = n
-        c = 0
-        while c < w:
-            if region[r, c]:
-                c += 1
-                continue
-            s = c
-            while c < w and not region[r, c]:
-                c += 1
-            row[n], start[n], end[n], parent[n] = r, s, c, n
-            n += 1
-        # 4-connected: runs [s, e) and [ps, pe) of adjacent rows share a column
-        j = above_lo
-        for i in range(lo, n):
-            while j < above_hi and end[j] <= start[i]:
-                j += 1
-            k = j
-            while k < above_hi and start[k] < end[i]:
-                a = _root(parent, i)
-                b = _root(parent, k)
-                if a != b:
-                    parent[max(a, b)] = min(a, b)
-                k += 1
-        above_lo, above_hi = lo, n
-    # roots are each component's first run, so runs in order number them in raster order
+    n, row, start, end, root, _ = _row_runs(region.view(np.uint8), not_region, no_flag, False)
+    # roots are each component's first run: numbering them in run order is raster order
     label = np.zeros(n, np.int32)
     count = 1
     for i in range(n):
-        a = _root(parent, i)
-        if a == i:
+        if root[i] == i:
             label[i] = count
             count += 1
         else:
-            label[i] = label[a]
+            label[i] = label[root[i]]
     comp = np.zeros((h, w), np.int32)
     content = np.zeros(count, np.int64)
     outer = np.zeros(count, np.bool_)
@@ -93,7 +65,10 @@ def region_holes(region: np.ndarray, blocked: np.ndarray):
     if region.shape != blocked.shape:
         raise ValueError(f"region_holes: region {region.shape} and blocked {blocked.shape} differ")
     return _holes(
-        np.ascontiguousarray(region, dtype=np.bool_), np.ascontiguousarray(blocked, dtype=np.bool_)
+        np.ascontiguousarray(region, dtype=np.bool_),
+        np.ascontiguousarray(blocked, dtype=np.bool_),
+        NOT_REGION,
+        NO_FLAG,
     )
 
 
