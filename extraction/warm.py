@@ -95,5 +95,6 @@ def warm() -> tuple[float, list[str]]:
     rewire(np.zeros((48, 48), bool), np.zeros((48, 48), np.int32), _tiny_map(), [route], [route])
     # a narrow dead end's median clearance, and posts in open space: the tiny map has none
     median_along(np.zeros((2, 2), np.float32), np.array([[0, 0], [1, 1]]))
-    lower_to_points(np.zeros((4, 4), np.float32), np.array([[1, 1]]), 2.0)
+    # (the thinning passes a window of the clearance map: a view, not a contiguous array)
+    lower_to_points(np.zeros((4, 6), np.float32)[:, 1:5], np.array([[1, 1]]), 2.0)
     return time.perf_counter() - start, compiled_kernels()

@@ -325,7 +325,8 @@ def nearest_free_octant(angle: float, taken) -> int | None:
     octant reached by turning clockwise from ``angle``."""
     candidates = range(8)
     if 0.0 <= angle < 360.0:
-        # only the two octants either side of the angle are within 22.5 degrees of it
+        # the nearest octant is one of the two either side of the angle (one is within
+        # 22.5 degrees of it): when both are free, the rest need no look
         low = int(angle // 45.0) % 8
         pair = (low, low + 1) if low < 7 else (0, 7)
         if pair[0] not in taken and pair[1] not in taken:

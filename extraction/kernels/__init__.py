@@ -10,7 +10,14 @@
 - :mod:`.holes`, :mod:`.speck_cuts`: the region's holes and each small one's cut;
 - :mod:`.ridges`, :mod:`.posts`: the thinning's anchors and open-space clearance;
 - :mod:`.cover`: cells within a chamfer distance of routes (frontiers, serving);
-- :mod:`.lines`: route lengths, detours, median clearances and fitted lines.
+- :mod:`.lines`: route lengths, detours, median clearances and fitted lines;
+- :mod:`.runs`: connected components from row runs (shared by components and holes);
+- :mod:`.rewire`: a junction's route heads replaced by straight lines, if they fit.
+
+numba's on-disk cache (``cache=True``) is keyed by each kernel's own file: a kernel
+that calls one from another file (components and holes call :mod:`.runs`, clusters
+call :mod:`.thinning`) keeps its cached code when only the callee's file changes.
+After editing a callee, delete ``extraction/kernels/__pycache__``.
 
 The thinning, cluster and chain kernels take arrays padded by one background pixel,
 uint8 0/1, flat index ``r * w + c``; each other module states its own arrays.

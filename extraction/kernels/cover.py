@@ -1,6 +1,8 @@
 """Which cells lie within a distance of a set of route pixels (numba), in the 3x3
-chamfer metric of OpenCV's ``DIST_L2`` with mask 3: a step to a 4-neighbour costs
-:data:`AXIAL`, one to a diagonal neighbour :data:`DIAGONAL`.
+chamfer metric with OpenCV's ``DIST_L2`` weights for mask 3: a step to a 4-neighbour
+costs :data:`AXIAL`, one to a diagonal neighbour :data:`DIAGONAL`, the sum worked out
+exactly (OpenCV's transform sums them in float32, which at radii that are exact sums
+of steps, such as 38.2 px, can put a cell on the other side).
 
 The ball of radius ``r`` round a pixel in that metric is an octagon, so a pixel set's
 cover is, row by row, a union of intervals: each source adds ``[c - w, c + w]`` to the
@@ -43,6 +45,12 @@ def half_widths(radius: float) -> np.ndarray:
     rows = inside.any(axis=1)
     # rows are runs from dx = 0: a row's half-width is its count of cells inside, less 1
     return inside[rows].sum(axis=1).astype(np.int64) - 1
+
+
+def reach(radius: float) -> int:
+    """How far (px, along a row or column) the ball of ``radius`` reaches (-1: none)."""
+    widths = half_widths(radius)
+    return int(widths[0]) if len(widths) else -1
 
 
 @njit(cache=True)

@@ -78,4 +78,6 @@ def _plug_gaps(classes, free, plug):
 def plug_gaps(classes: np.ndarray, free: int, plug: int) -> None:
     """Plug every corner contact between cells that are not ``free`` with ``plug``, in
     the C-contiguous uint8 ``classes``."""
+    if classes.shape[0] < 2 or classes.shape[1] < 2:
+        return  # no 2x2 window
     _plug_gaps(classes, int(free), int(plug))

@@ -1,6 +1,7 @@
-"""Route geometry (numba): a route's length, and the straight line fitted to a window
-of it (the pixels whose arc length from the route's first pixel lies in ``[lo, hi]``
-px: their total-least-squares line, from the pixels' integer moments).
+"""Route geometry (numba): a route's length, whether it has a detour, the median of an
+image along it, and the straight line fitted to a window of it (the pixels whose arc
+length from the route's first pixel lies in ``[lo, hi]`` px: their total-least-squares
+line, from the pixels' integer moments).
 
 A route is a (k, 2) int64 ``(col, row)`` 8-connected pixel path; a step to a
 4-neighbour is 1 px long, a diagonal one sqrt(2).
@@ -100,7 +101,9 @@ def _median_along(values, route):
 
 def median_along(values: np.ndarray, route: np.ndarray) -> np.float32:
     """``np.median(values[route rows, route cols])`` of a float32 image along a (k, 2)
-    (col, row) route (k >= 1), in one compiled pass."""
+    (col, row) route, in one compiled pass (NaN for an empty route, as numpy's)."""
+    if len(route) == 0:
+        return np.float32(np.nan)
     median = _median_along(
         np.ascontiguousarray(values, dtype=np.float32),
         np.ascontiguousarray(route, dtype=np.int64),
@@ -116,7 +119,7 @@ def _has_detour(route):
             return True
     keys = np.empty(n, np.int64)
     for k in range(n):
-        keys[k] = (route[k, 0] << 32) + route[k, 1]
+        keys[k] = (route[k, 0] << 32) + route[k, 1]  # branches.PIXEL_KEY's key: col * 2**32 + row
     keys.sort()
     return n > 1 and np.any(keys[1:] == keys[:-1])
 

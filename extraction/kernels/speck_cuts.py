@@ -36,7 +36,8 @@ def _narrowest_cuts(out, nearest, where, zr, zc, rim_comp, small, dist, open_sid
     """Per component: (rim index on the hole's side, rim index on the other side) of
     its narrowest cut, -1 where it is no small hole or has no candidate.
 
-    ``out``: the region (bool, no region pixel on the image border); ``nearest``: the
+    ``out``: the region (bool; the last row and column are not looked at, a pair
+    needing the pixel right or below); ``nearest``: the
     label of each pixel's nearest rim pixel; ``where[label]``: that pixel's index into
     (``zr``, ``zc``), the rim pixels' rows and columns; ``rim_comp``: each rim pixel's
     component; ``small``: per component, whether it is a small hole.

@@ -215,9 +215,10 @@ CHAMFER_SLACK = 1.05
 def _hole_boxes(boxes, small, reach, shape):
     """(hole, (top, bottom, left, right)) crops that hold every pixel whose label could
     decide each small hole's cut: the hole's box (``boxes``, per label) grown by twice
-    ``reach``, the largest distance of a region pixel to the rim (a pixel of the
-    hole's share lies within that distance of it, and its label comes from within its
-    own distance); None if one transform of the whole region costs less."""
+    ``reach`` (the largest distance of a region pixel to the rim: a pixel of the hole's
+    share lies within that distance of it, and its label comes from within its own
+    distance), times ``CHAMFER_SLACK`` and 8 px more for the transform's reach; None if
+    one transform of the whole region costs less."""
     grow = int(np.ceil(2 * reach * CHAMFER_SLACK)) + 8
     h, w = shape
     crops = []

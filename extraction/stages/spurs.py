@@ -18,6 +18,7 @@ from ..branches import (
     renumber,
 )
 from ..kernels.cover import add_within, served_alone, served_once
+from ..kernels.cover import reach as ball_reach
 from ..load import OCCUPIED, UNKNOWN
 from ..params import SpurParams
 from ..state import State
@@ -68,16 +69,16 @@ def drop_unserving_dead_ends(
     each judged again against the routes left by the drops before it. A junction keeps
     two branches. Returns the skeleton and the pixels removed."""
     sk = sk.copy()
-    reach = int(np.ceil(cover_px)) + 1
+    pad = ball_reach(cover_px)  # a window round a route that holds its whole cover
     count = np.zeros(free.shape, dtype=np.int32)  # routes within cover_px of each cell
 
     def add(branches, sign: int) -> None:
         for b in branches:
-            lo, hi, _ = _window(b.path, reach, free.shape)
+            lo, hi = _window(b.path, pad, free.shape)
             add_within(count, b.path, lo, hi, cover_px, sign)
 
     def served(b: Branch) -> int:
-        lo, hi, _ = _window(b.path, reach, free.shape)
+        lo, hi = _window(b.path, pad, free.shape)
         return served_once(count, free, b.path, lo, hi, cover_px)
 
     add(sk.branches, 1)
@@ -136,11 +137,11 @@ def frontier_test(classes: np.ndarray, dist: np.ndarray):
 
 
 def _window(pixels: np.ndarray, pad: int, shape: tuple[int, int]):
-    """(lo, hi, box): the (col, row) corners and the slices of the bounding box of the
-    (k, 2) ``pixels`` grown by ``pad``, clipped to an image of ``shape``."""
+    """(lo, hi): the (col, row) corners of the bounding box of the (k, 2) ``pixels``
+    grown by ``pad``, clipped to an image of ``shape`` (``hi`` excluded)."""
     lo = np.maximum(pixels.min(axis=0) - pad, 0)
     hi = np.minimum(pixels.max(axis=0) + pad + 1, (shape[1], shape[0]))
-    return lo, hi, (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+    return lo, hi
 
 
 def coverage_guard(free: np.ndarray, cover_px: float, max_area_px: float):

@@ -9,7 +9,8 @@ from ..branches import Branch, Skeleton
 from ..graph import arc_lengths
 from ..state import State
 
-#: a bound on a route step's length (sqrt(2) px, with room for rounding)
+#: a bound on a route step's length (routes are 8-connected: sqrt(2) px, with room for
+#: rounding)
 STEP_BOUND_PX = 1.5
 
 

@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 from extraction.graph import path_length
-from extraction.kernels.cover import add_within, chamfer, half_widths, served_alone, served_once
+from extraction.kernels.cover import (
+    add_within,
+    chamfer,
+    half_widths,
+    reach,
+    served_alone,
+    served_once,
+)
 from extraction.kernels.lines import fit_window, has_detour, median_along, route_length
 from extraction.kernels.posts import lower_to_points
 from extraction.kernels.ridges import ridge_pixels
@@ -23,6 +30,7 @@ def test_half_widths_by_hand():
     assert half_widths(2.0).tolist() == [2, 1, 0]
     assert half_widths(0.0).tolist() == [0]
     assert half_widths(-1.0).tolist() == []
+    assert (reach(2.0), reach(40.0), reach(-1.0)) == (2, 41, -1)  # 40 / 0.955 = 41.9
 
 
 def test_chamfer_by_hand():
