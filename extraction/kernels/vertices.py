@@ -31,6 +31,34 @@ def _degree(img, r, c, drows, dcols):
 
 
 @njit(cache=True)
+def _flood(img, start, mark, value, junctions_only, label, stack, drows, dcols):
+    """Depth-first from flat pixel ``start`` (already marked) over the skeleton pixels
+    not yet marked (``mark`` < 0; with ``junctions_only``, of degree 3 or more only),
+    marking each with ``value``; returns whether a pixel reached has a vertex label."""
+    h, w = img.shape
+    has_vertex = False
+    top = 0
+    stack[0] = start
+    while top >= 0:
+        q = stack[top]
+        top -= 1
+        qr = q // w
+        qc = q - qr * w
+        has_vertex |= label[qr, qc] >= 0
+        for k in range(8):
+            nr = qr + drows[k]
+            nc = qc + dcols[k]
+            if not (0 <= nr < h and 0 <= nc < w) or not img[nr, nc] or mark[nr, nc] >= 0:
+                continue
+            if junctions_only and _degree(img, nr, nc, drows, dcols) <= 2:
+                continue
+            mark[nr, nc] = value
+            top += 1
+            stack[top] = nr * w + nc
+    return has_vertex
+
+
+@njit(cache=True)
 def _label_vertices(img, drows, dcols):
     """(label image int32, -1 = not a vertex; vertex count; representative flat pixel
     per vertex; first pixel, in raster order, of every skeleton component without a
@@ -61,49 +89,18 @@ def _label_vertices(img, drows, dcols):
             continue
         label[r, c] = n_vertices
         if d > 2:  # flood the junction cluster
-            top = 0
-            stack[0] = px[i]
-            while top >= 0:
-                q = stack[top]
-                top -= 1
-                qr = q // w
-                qc = q - qr * w
-                for k in range(8):
-                    nr = qr + drows[k]
-                    nc = qc + dcols[k]
-                    if not (0 <= nr < h and 0 <= nc < w) or not img[nr, nc]:
-                        continue
-                    if label[nr, nc] < 0 and _degree(img, nr, nc, drows, dcols) > 2:
-                        label[nr, nc] = n_vertices
-                        top += 1
-                        stack[top] = nr * w + nc
+            _flood(img, px[i], label, n_vertices, True, label, stack, drows, dcols)
         n_vertices += 1
     # skeleton components without a vertex pixel (bare loops)
-    seen = np.zeros((h, w), np.uint8)
+    seen = np.full((h, w), -1, np.int32)
     bare = []
     for i in range(n):
         r = px[i] // w
         c = px[i] - r * w
-        if seen[r, c]:
+        if seen[r, c] >= 0:
             continue
-        seen[r, c] = 1
-        has_vertex = False
-        top = 0
-        stack[0] = px[i]
-        while top >= 0:
-            q = stack[top]
-            top -= 1
-            qr = q // w
-            qc = q - qr * w
-            has_vertex |= label[qr, qc] >= 0
-            for k in range(8):
-                nr = qr + drows[k]
-                nc = qc + dcols[k]
-                if 0 <= nr < h and 0 <= nc < w and img[nr, nc] and not seen[nr, nc]:
-                    seen[nr, nc] = 1
-                    top += 1
-                    stack[top] = nr * w + nc
-        if not has_vertex:
+        seen[r, c] = 0
+        if not _flood(img, px[i], seen, 0, False, label, stack, drows, dcols):
             bare.append(px[i])
     # representatives: nearest the centroid, the first in raster order on a tie
     count = np.zeros(n_vertices, np.int64)
