@@ -4,7 +4,7 @@
 description: shared MaskablePPO policy for 1-4 agents on cumberland, local observations
 defaults:
   seed: 0
-  total_timesteps: 300000
+  total_timesteps: 600000
   n_envs: 4
   vec_env: dummy
   checkpoint_every: 100000

@@ -5,16 +5,16 @@
 description: shared MaskablePPO policy for 1-8 agents, trained on generated floors only
 defaults:
   seed: 0
-  total_timesteps: 800000
+  total_timesteps: 1200000
   n_envs: 4
   vec_env: dummy
   checkpoint_every: 200000
   device: cpu
   eval_every: 100000
-  eval_episodes: 2
+  eval_episodes: 4
 floors:
   count: 200                      # training floors
-  validation: 4                   # further floors: best_model.zip and the report
+  validation: 8                   # further floors: best_model.zip and the report
   styles: [office, campus, lab]
   first_seed: 100
   scale: [1.0, 1.5]
