@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import logging
+import re
 import sys
 from pathlib import Path
 
@@ -22,6 +23,16 @@ ray = pytest.importorskip("ray", reason="ray is not installed (pip install 'topo
 from ray import tune  # noqa: E402 - needs ray
 
 ROOT = Path(__file__).resolve().parents[2]
+#: a line a Ray worker of an earlier test prints while it shuts down ("(trial pid=N) ...",
+#: maybe coloured): not the CLI's, which shares the captured stderr with it
+RAY_WORKER_LINE = re.compile(r"^(\x1b\[[0-9;]*m)?\((\w+ )?pid=\d+")
+
+
+def cli_lines(err: str) -> list[str]:
+    """The lines of ``err`` that the CLI printed."""
+    return [line for line in err.strip().splitlines() if not RAY_WORKER_LINE.match(line)]
+
+
 TINY = {
     "defaults": {
         "seed": 0,
@@ -149,7 +160,7 @@ def test_a_bad_sweep_is_one_line_naming_file_and_key(tmp_path, capfd, change, wo
     sweep = write(tmp_path / "s.yaml", {**SWEEP, **change})
     out = tmp_path / "sweep"
     assert main([config, "--sweep", sweep, "-o", str(out)]) == 2
-    err = capfd.readouterr().err.strip().splitlines()
+    err = cli_lines(capfd.readouterr().err)
     assert len(err) == 1
     assert err[0].startswith(f"topo-train: error: {sweep}")
     assert words in err[0]
@@ -184,7 +195,7 @@ def test_a_missing_ray_is_one_line(tmp_path, capfd, monkeypatch):
     config, sweep = write(tmp_path / "tiny.yaml", TINY), write(tmp_path / "s.yaml", SWEEP)
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
     assert main([config, "--sweep", sweep, "-o", str(tmp_path / "x")]) == 2
-    err = capfd.readouterr().err.strip().splitlines()
+    err = cli_lines(capfd.readouterr().err)
     assert err == ["topo-train: error: topo-train --sweep needs Ray: pip install 'topopatrol[ray]'"]
     assert not (tmp_path / "x").exists()
 
