@@ -133,13 +133,8 @@ def arc_lengths(path: np.ndarray) -> np.ndarray:
 
 def path_length(path: np.ndarray) -> tuple[int, float]:
     """(pixel steps, metric length in px) of an 8-connected pixel path."""
-    if len(path) < 2:
-        return 0, 0.0
-    steps = np.abs(np.diff(path.astype(np.int64), axis=0))
-    chebyshev = steps.max(axis=1)
-    diagonal = np.minimum(steps[:, 0], steps[:, 1])
-    straight = chebyshev - diagonal
-    return int(chebyshev.sum()), float(straight.sum() + math.sqrt(2.0) * diagonal.sum())
+    steps, lengths = path_lengths([path])
+    return steps[0], lengths[0]
 
 
 class TopoGraph:

@@ -1,8 +1,9 @@
 """Route geometry of many edges at once, for :func:`~.model.build_graph`: the paths'
 lengths and the pixel each end's compass direction is read from.
 
-The figures are those of the one-path helpers in :mod:`.model`, bit for bit: integer
-step counts, and arc lengths summed step by step in path order from each end.
+:func:`path_lengths` is :func:`~.model.path_length` for many paths (integer step counts);
+the direction pixels are those :func:`~.model.arc_lengths` finds, bit for bit: arc
+lengths summed step by step in path order from each end.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import numpy as np
 
 
 def path_lengths(paths: list[np.ndarray]) -> tuple[list[int], list[float]]:
-    """:func:`~.model.path_length` of every path: (pixel steps, metric lengths)."""
+    """(pixel steps, metric length in px) of every 8-connected pixel path: the steps
+    counted in integers, the length straight steps + sqrt(2) x diagonal ones."""
     sizes = np.array([len(p) for p in paths], dtype=np.int64)
     pixels = np.concatenate([*paths, np.zeros((0, 2), np.int64)]).astype(np.int64)
     step = np.abs(np.diff(pixels, axis=0))

@@ -66,14 +66,18 @@ def clearance(free: np.ndarray) -> np.ndarray:
         # No obstacle at all: OpenCV returns ~2**64 values that vary from call to call.
         return np.full(free.shape, np.hypot(*free.shape), dtype=np.float32)
     dist = cv2.distanceTransform(padded, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
-    # Exact distances are square roots of integers, but OpenCV's last bit varies from call
-    # to call (memory alignment): snap them, so that the same map gives the same skeleton.
-    # (Non-free pixels are 0 already: only the free ones need it.)
+    # (Non-free pixels are 0 already: only the free ones need snapping.)
     at = np.flatnonzero(free)
     out = np.zeros(free.shape, dtype=np.float32)
-    near = dist.ravel()[at].astype(np.float64)
-    out.ravel()[at] = np.sqrt(np.round(near * near))
+    out.ravel()[at] = exact_distances(dist.ravel()[at])
     return out
+
+
+def exact_distances(dist: np.ndarray) -> np.ndarray:
+    """OpenCV's precise Euclidean distances snapped, as float32: exact distances are
+    square roots of integers, but OpenCV's last bit varies from call to call (memory
+    alignment), so that the same map gives the same skeleton."""
+    return np.sqrt(np.round(np.square(dist, dtype=np.float64))).astype(np.float32)
 
 
 def select_region(
@@ -189,12 +193,12 @@ def cut_speck_loops(mask: np.ndarray, blocked: np.ndarray, max_area_px: float) -
         small[0] = False  # label 0 is the region itself
         if not small.any():
             break
-        boxes = None if reach is None else _hole_boxes(boxes, small, reach, out.shape)
+        crops = None if reach is None else _hole_boxes(boxes, small, reach, out.shape)
         lines = []
-        if boxes is None:  # one transform of the whole region
+        if crops is None:  # one transform of the whole region
             lines, reach = _cuts_in(out, comp, small, (0, out.shape[0], 0, out.shape[1]))
         else:  # a few holes: each in its own crop, far enough round it
-            for hole, box in boxes:
+            for hole, box in crops:
                 only = np.zeros_like(small)
                 only[hole] = True
                 lines += _cuts_in(out, comp, only, box)[0]

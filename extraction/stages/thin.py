@@ -12,6 +12,7 @@ from ..kernels.posts import lower_to_points
 from ..kernels.ridges import ridge_pixels
 from ..params import ThinParams
 from ..state import Region, State
+from .region import exact_distances
 
 #: with max_distance S, pixels at S + this (px) or farther from obstacles are cut out:
 #: the band kept, S to S + 1.5, is wider than a diagonal step (sqrt 2), so the skeleton
@@ -124,9 +125,7 @@ def with_posts(region: Region, dist: np.ndarray, posts: np.ndarray) -> tuple[Reg
         away = np.ones(mask.shape, np.uint8)
         away[posts[:, 1], posts[:, 0]] = 0
         to_post = cv2.distanceTransform(away, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)[1:-1, 1:-1]
-        # exact distances are square roots of integers: snap OpenCV's last bit
-        exact = np.sqrt(np.round(np.square(to_post, dtype=np.float64))).astype(np.float32)
-        window[...] = np.minimum(window, exact)
+        window[...] = np.minimum(window, exact_distances(to_post))
     return Region(mask, region.top, region.left), full
 
 
