@@ -15,15 +15,15 @@ from gymnasium import spaces
 from extraction.graph import DIRECTIONS, TopoGraph
 from topo_base.config import did_you_mean, finite_number, is_integer, unknown_key
 
-from . import teammates
 from .layout import ACTION_RULE, N_SLOTS, Layout, action_index
 from .maps import MapSource, resolve
 from .metrics import compute_metrics, metrics_from_sim
+from .observations import EXTRAS
 from .render import EnvRendering
 from .sim import PatrolSim
 from .starts import start_vertices
 
-OBSERVATIONS = ("local", "global", "teammates")
+OBSERVATIONS = tuple(EXTRAS)
 #: the most ticks (pixel steps) an episode may last: the clock, the visit log and the
 #: metrics stay exact and bounded (10**10 ticks is 16 years at 0.05 m and 1 m/s)
 MAX_EPISODE_TICKS = 10**10
@@ -64,7 +64,11 @@ class TopoPatrolEnv(gym.Env):
     ``IDLENESS_BOUND`` = 100. The bounds are the same for every map and team.
     ``observation="global"`` adds ``idleness`` (N,), every vertex's idleness,
     whose size depends on the map; ``"teammates"`` adds ``teammate_time`` (8,),
-    how soon a teammate could reach each neighbour (:mod:`topo_gym.teammates`).
+    how soon a teammate could reach each neighbour (:mod:`topo_gym.teammates`);
+    ``"regions"`` adds, per slot, the mean and highest idleness, the share of the
+    vertices and the fraction of the team bound for the region a shortest path leaves
+    by that slot (``region_idleness``, ``region_max``, ``region_share``,
+    ``region_agents``, each (8,): :mod:`topo_gym.regions`).
 
     ## Rewards
     ``"visit"`` (default): the idleness of the vertices reached during the step
@@ -95,7 +99,7 @@ class TopoPatrolEnv(gym.Env):
     TopoGraph, or a :class:`~topo_gym.maps.MapSource` resolved once for many envs;
     default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
-    ``observation`` ("local"/"global"/"teammates"), ``reward`` ("visit"/"idleness"),
+    ``observation`` ("local"/"global"/"teammates"/"regions"), ``reward`` ("visit"/"idleness"),
     ``illegal_action`` ("nearest"/"raise"), ``render_mode`` ("rgb_array"/"ansi"/"human",
     :mod:`topo_gym.render`), ``keep_log`` (True: record every visit in ``env.sim.log``,
     which evaluation's curves and CBLS read; False: keep only the O(V) state the metrics
@@ -220,7 +224,6 @@ class TopoPatrolEnv(gym.Env):
 
     # ---- spaces -----------------------------------------------------------------
     def _build_spaces(self) -> None:
-        n = self.layout.n_vertices
         unit = spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32)
         idle = spaces.Box(0.0, IDLENESS_BOUND, (N_SLOTS,), np.float32)
         fields = {
@@ -233,10 +236,9 @@ class TopoPatrolEnv(gym.Env):
             "agents_at": unit,
             "agents_heading": unit,
         }
-        if self.observation_mode == "global":
-            fields["idleness"] = spaces.Box(0.0, IDLENESS_BOUND, (n,), np.float32)
-        elif self.observation_mode == "teammates":
-            fields[teammates.FIELD], self._distances = unit, teammates.distance_matrix(self.layout)
+        extra = EXTRAS[self.observation_mode]  # the mode's fields (topo_gym.observations)
+        self._extra = None if extra is None else extra(self.layout, IDLENESS_BOUND)
+        fields.update({} if self._extra is None else self._extra.spaces)
         self.observation_space = spaces.Dict(fields)
         self.action_space = spaces.Discrete(N_SLOTS)
 
@@ -404,11 +406,8 @@ class TopoPatrolEnv(gym.Env):
             buf[base + N_SLOTS + slot] = present[u] * team
             buf[base + 2 * N_SLOTS + slot] = heading[u] * team
         obs = {name: buf[sl] for name, sl in self._slices}
-        if self.observation_mode == "global":
-            obs["idleness"] = np.minimum(sim.idleness_all() * k, bound).astype(np.float32)
-        elif self.observation_mode == "teammates":
-            nb = self.layout.neighbor_array[v]
-            obs[teammates.FIELD] = teammates.teammate_time(self._distances, nb, agent, sim, k)
+        if self._extra is not None:
+            obs.update(self._extra.read(sim, agent, v, k))
         return obs
 
     def _info(self, agent: int | None = None) -> dict[str, Any]:

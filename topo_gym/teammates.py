@@ -13,13 +13,25 @@ shortest-path costs between all vertices are computed once per graph
 from __future__ import annotations
 
 import numpy as np
+from gymnasium import spaces
 
 from .algorithms import distances_from, layout_cache
 from .layout import N_SLOTS, Layout
 
 FIELD = "teammate_time"
 
-__all__ = ["FIELD", "distance_matrix", "teammate_time"]
+__all__ = ["FIELD", "TeammateTimes", "distance_matrix", "teammate_time"]
+
+
+class TeammateTimes:
+    """The field as an env's extra observation (:mod:`topo_gym.observations`)."""
+
+    def __init__(self, layout: Layout, bound: float):
+        self.neighbours, self.distances = layout.neighbor_array, distance_matrix(layout)
+        self.spaces = {FIELD: spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32)}
+
+    def read(self, sim, agent: int, v: int, k: float) -> dict[str, np.ndarray]:
+        return {FIELD: teammate_time(self.distances, self.neighbours[v], agent, sim, k)}
 
 
 def distance_matrix(layout: Layout) -> np.ndarray:

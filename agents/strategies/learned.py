@@ -116,12 +116,15 @@ class PPOPolicy(ModelPolicy):
             raise ValueError(f"ppo: {self.path}: not a MaskablePPO model ({exc})") from None
         super().__init__(model, deterministic)
         spaces = getattr(self.model.observation_space, "spaces", {})
-        # the env's observation="global" adds every vertex's idleness, "teammates" theirs
+        # the env's observation="global" adds every vertex's idleness, "teammates" the
+        # teammates' times to each neighbour, "regions" what lies beyond each exit
         self.observation = (
             "global"
             if "idleness" in spaces
             else "teammates"
             if "teammate_time" in spaces
+            else "regions"
+            if "region_idleness" in spaces
             else "local"
         )
 

@@ -45,14 +45,15 @@ def test_other_shapes_and_sampling_go_through_predict():
     assert NumpyActor.of(model.policy) is None
 
 
-def test_a_teammates_model_plays_with_its_observation(tmp_path):
+@pytest.mark.parametrize("observation", ["teammates", "regions"])
+def test_a_model_plays_with_its_observation(tmp_path, observation):
     from agents.evaluation.grid import evaluate
     from agents.strategies import make_policy
 
-    env = TopoPatrolEnv(map="lab", n_agents=2, observation="teammates")
+    env = TopoPatrolEnv(map="lab", n_agents=2, observation=observation)
     model = MaskablePPO("MultiInputPolicy", env, seed=0, device="cpu")
     model.save(tmp_path / "m.zip")
-    assert make_policy("ppo", path=str(tmp_path / "m.zip")).observation == "teammates"
+    assert make_policy("ppo", path=str(tmp_path / "m.zip")).observation == observation
     spec = f"ppo:{tmp_path / 'm.zip'}"
     rows = evaluate(["office"], [3], [spec], seeds=1, horizon=60, workers=1, progress=False)
     assert len(rows) == 1 and rows[0]["agi"] > 0
