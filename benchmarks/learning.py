@@ -11,7 +11,7 @@ each seed's AGI the mean over the evaluation seeds; ratio to CR; wall time per r
     python benchmarks/learning.py --only 0 1 2 3 4 5 6 7 -o docs/learning.md   # reward x discount
     python benchmarks/learning.py --map cycle --agents 1 --horizon 160 --steps 16384 \
         --n-steps 128 --batch-size 128 --only 1 4 5 --append -o docs/learning.md  # unequal edges
-    python benchmarks/learning.py --agents 4 --only 5 8 --append -o docs/learning.md  # teammates
+    python benchmarks/learning.py --agents 4 --only 5 8 9 10 --append -o docs/learning.md  # features
     python benchmarks/learning.py --steps 3000 --seeds 1 --eval-seeds 2 -o /tmp/l.md  # smoke
 
 ``--map cycle`` is a 5-cycle of unequal edges (2, 3, 3, 5 and 3 s): one agent going
@@ -49,6 +49,7 @@ class Variant:
     gamma: float  # per decision (used when gamma_per_s is None)
     gamma_per_s: float | None
     observation: str = "local"
+    net_arch: tuple[int, ...] | None = None  # hidden layers, when not PPO's [64, 64]
 
 
 VARIANTS = [
@@ -64,6 +65,9 @@ VARIANTS = [
     # and discount
     Variant("visit, gamma 0.98 / s, teammates", "visit", 0.99, 0.98, "teammates"),
     Variant("visit, gamma 0.98 / s, regions", "visit", 0.99, 0.98, "regions"),
+    Variant(
+        "visit, gamma 0.98 / s, regions, 128 x 128", "visit", 0.99, 0.98, "regions", (128, 128)
+    ),
 ]
 
 PPO = dict(
@@ -114,6 +118,13 @@ def mean_agi(
     return float(np.mean([run_episode(env, policy, s)["agi"] for s in seeds]))
 
 
+def ppo_settings(v: Variant) -> dict:
+    """PPO's settings for variant ``v``: :data:`PPO` with the variant's hidden layers."""
+    if v.net_arch is None:
+        return PPO
+    return {**PPO, "policy_kwargs": {"net_arch": list(v.net_arch)}}
+
+
 def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -140,7 +151,7 @@ def train_variant(v: Variant, source, n_agents, horizon, steps, seed, n_envs):
         seed=seed,
         device="cpu",
         verbose=0,
-        **PPO,
+        **ppo_settings(v),
     )
     venv.seed(seeds[0])  # after SB3's own seeding (env k: seed + k): the training seeds
     start = time.perf_counter()
@@ -215,7 +226,12 @@ def main(argv: list[str] | None = None) -> int:
         f"{args.steps} steps per run, {args.seeds} training seeds, each scored by its "
         f"deterministic policy's mean AGI over evaluation seeds 0..{args.eval_seeds - 1} "
         f"(training envs reset from seeds >= 3,000,000). CR on the same seeds: "
-        f"AGI {cr:.1f} s{opt}.",
+        f"AGI {cr:.1f} s{opt}."
+        + (
+            " A variant named with `N x N` has those hidden layers instead."
+            if any(v.net_arch for v, *_ in rows)
+            else ""
+        ),
         "",
         "| variant | AGI (s), mean +- 95 % CI | per seed | ratio to CR | "
         + ("ratio to the optimum | " if optimum is not None else "")

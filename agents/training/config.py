@@ -6,7 +6,7 @@ making the env) and ``ppo`` (keyword arguments of sb3-contrib's MaskablePPO, and
 ``gamma_per_s``: a discount per simulated second that replaces the per-decision
 ``gamma``, see :mod:`agents.training.semi_mdp`).
 YAML is never evaluated: ``policy_kwargs.activation_fn`` is a name from
-:data:`ACTIVATIONS`. The ``ppo`` values MaskablePPO would refuse only once training
+:data:`ACTIVATIONS`, a decaying ``learning_rate`` is ``{linear: [START, END]}``. The ``ppo`` values MaskablePPO would refuse only once training
 runs, or would train into NaN with, are checked here (:data:`_PPO_RULES`, and the
 minibatches of a rollout against ``defaults.n_envs``). Errors are ValueErrors naming
 the file, the block and the key.
@@ -92,8 +92,13 @@ _PPO_RULES = {
         ("a positive integer", lambda v: is_integer(v) and v > 0),
     ),
     **dict.fromkeys(
-        ("learning_rate", "clip_range", "max_grad_norm"),
+        ("clip_range", "max_grad_norm"),
         ("a number > 0", lambda v: finite_number(v) and v > 0),
+    ),
+    "learning_rate": (
+        "a number > 0, or {linear: [START, END]} (from START at the first step to END at the "
+        "last, START > 0 and END >= 0)",
+        lambda v: (finite_number(v) and v > 0) or _is_linear(v),
     ),
     **dict.fromkeys(
         ("ent_coef", "vf_coef"),
@@ -116,6 +121,20 @@ _PPO_RULES = {
     ),
     "rollout_buffer_kwargs": ("a mapping or null", lambda v: v is None or isinstance(v, dict)),
 }
+
+
+def _is_linear(value) -> bool:
+    """Whether ``value`` is a linear schedule ``{linear: [start, end]}`` (start > 0, end >= 0)."""
+    if not (isinstance(value, dict) and list(value) == ["linear"]):
+        return False
+    ends = value["linear"]
+    return (
+        isinstance(ends, list)
+        and len(ends) == 2
+        and all(finite_number(e) for e in ends)
+        and ends[0] > 0
+        and ends[1] >= 0
+    )
 
 
 def _block(doc: dict, name: str, where: str) -> dict:
@@ -409,8 +428,15 @@ def _resolved(doc: dict, where: str, folder: Path) -> dict:
 
 
 def policy_arguments(ppo: dict) -> dict:
-    """MaskablePPO keyword arguments from a checked ``ppo`` block (activation names resolved)."""
+    """MaskablePPO keyword arguments from a checked ``ppo`` block (activation names and
+    ``learning_rate: {linear: [start, end]}`` resolved: SB3's LinearSchedule over the run's
+    steps, which a resumed run continues where it stopped)."""
     args = {k: v for k, v in ppo.items() if k != "policy"}
+    if isinstance(args.get("learning_rate"), dict):
+        from stable_baselines3.common.utils import LinearSchedule
+
+        start, end = args["learning_rate"]["linear"]
+        args["learning_rate"] = LinearSchedule(float(start), float(end), 1.0)
     kwargs = args.get("policy_kwargs")
     if kwargs and kwargs.get("activation_fn") is not None:
         import torch.nn

@@ -90,6 +90,9 @@ def test_train_checkpoint_and_resume(tmp_path):
         ),
         ({"ppo": {"seed": 3}}, "ppo: unknown key 'seed'"),
         ({"ppo": {"learning_rate": "fast"}}, "ppo: learning_rate must be a number > 0"),
+        ({"ppo": {"learning_rate": {"linear": [0, 1e-4]}}}, "{linear: [START, END]}"),
+        ({"ppo": {"learning_rate": {"linear": [1e-3]}}}, "learning_rate must be a number > 0"),
+        ({"ppo": {"learning_rate": {"lin": [1e-3, 0]}}}, "learning_rate must be a number > 0"),
         ({"ppo": {"n_steps": 0}}, "ppo: n_steps must be a positive integer"),
         ({"ppo": {"gamma": 1.5}}, "ppo: gamma must be a number in (0, 1]"),
         ({"ppo": {"target_kl": -1}}, "ppo: target_kl must be a number > 0 or null"),
@@ -123,6 +126,20 @@ def test_activation_by_name_and_net_arch_dict(tmp_path):
     args = policy_arguments(load_config(write(tmp_path, doc))["ppo"])
     assert args["policy_kwargs"]["activation_fn"] is torch.nn.Tanh
     assert "policy" not in args and args["policy_kwargs"]["net_arch"] == {"pi": [8], "vf": [8]}
+
+
+def test_a_linear_learning_rate_decays_over_the_run(tmp_path):
+    """``learning_rate: {linear: [START, END]}``: SB3 sets the rate before each update from
+    the steps done, so after the last of two rollouts it is END."""
+    from sb3_contrib import MaskablePPO
+
+    doc = {**TINY, "ppo": {**TINY["ppo"], "learning_rate": {"linear": [1.0e-3, 1.0e-4]}}}
+    run = tmp_path / "run"
+    assert main([write(tmp_path, doc), "-o", str(run)]) == 0
+    model = MaskablePPO.load(run / "model.zip")
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(1.0e-4)
+    assert model.lr_schedule(1.0) == pytest.approx(1.0e-3)
+    assert model.lr_schedule(0.5) == pytest.approx(5.5e-4)
 
 
 def test_configs_in_the_repo_load():
