@@ -27,7 +27,7 @@ OBSERVATIONS = tuple(EXTRAS)
 #: the most ticks (pixel steps) an episode may last: the clock, the visit log and the
 #: metrics stay exact and bounded (10**10 ticks is 16 years at 0.05 m and 1 m/s)
 MAX_EPISODE_TICKS = 10**10
-REWARDS = ("visit", "visit_team", "idleness")
+REWARDS = ("visit", "idleness")
 ILLEGAL = ("nearest", "raise")
 RESET_OPTIONS = ("start",)
 IDLENESS_BOUND = 100.0  #: observed idleness is clipped here (x idleness_scale)
@@ -36,47 +36,48 @@ IDLENESS_BOUND = 100.0  #: observed idleness is clipped here (x idleness_scale)
 class TopoPatrolEnv(gym.Env):
     """Patrol the vertices of a topological graph with a team of agents.
 
-    Agents share one policy and decide one at a time: each ``step(action)`` is the choice
-    of the agent standing at a vertex (``info["agent"]``); the simulation then runs to the
-    next arrival of any agent and the observation is for the agent that must decide next
-    (a semi-MDP). An edge of ``weight_px`` pixel steps takes ``weight_px * resolution /
-    speed`` seconds; a step's ``info["dt"]`` is the simulated seconds it advanced (to the
-    next arrival, or to the horizon), what a discount per second counts.
+    Agents share one policy and decide one at a time: each ``step(action)`` is
+    the choice of the agent standing at a vertex (``info["agent"]``); the
+    simulation then runs to the next arrival of any agent and the observation
+    is for the agent that must decide next (a semi-MDP). An edge of
+    ``weight_px`` pixel steps takes ``weight_px * resolution / speed`` seconds;
+    a step's ``info["dt"]`` is the simulated seconds it advanced (to the next
+    arrival, or to the horizon), what a discount per second counts.
 
     ## Action Space
     ``Discrete(8)``: the compass direction of the edge to take, in the order
     N NE E SE S SW W NW. ``action_masks()`` and ``info["action_mask"]`` mark
     the legal ones. With ``illegal_action="nearest"`` an illegal direction is
-    replaced by the legal one nearest in angle (ties clockwise); with ``"raise"`` it raises
-    ValueError listing the legal directions. An action outside 0..7, or not an integer
-    (numpy integers are), always raises ValueError.
+    replaced by the legal one nearest in angle (ties clockwise); with
+    ``"raise"`` it raises ValueError listing the legal directions. An action
+    outside 0..7, or not an integer (numpy integers are), always raises ValueError.
 
     ## Observation Space
-    ``Dict`` of float32 boxes, for the deciding agent's vertex: ``position`` (2,) pixel
-    (col, row) / map size; ``degree`` (1,) degree / 8; and per direction slot (8,): ``edge``
-    (1 if an edge leaves there), ``travel_time``, ``neighbor_idleness`` (shared idleness of
-    the vertex reached), ``neighbor_degree`` (/ 8), ``agents_at`` (other agents standing
-    there) and ``agents_heading`` (agents on their way there), as fractions of the team. Times and idleness are divided by ``idleness_scale`` = the sum of all edges'
-    travel times (``travel_time`` <= 1); idleness is clipped at ``IDLENESS_BOUND`` = 100.
-    The bounds are the same for every map and team.
+    ``Dict`` of float32 boxes, for the deciding agent's vertex:
+    ``position`` (2,) pixel (col, row) / map size; ``degree`` (1,) degree / 8;
+    and per direction slot (8,): ``edge`` (1 if an edge leaves there),
+    ``travel_time``, ``neighbor_idleness`` (shared idleness of the vertex
+    reached), ``neighbor_degree`` (/ 8), ``agents_at`` (other agents standing
+    there) and ``agents_heading`` (agents on their way there), as fractions of
+    the team. Times and idleness are divided by ``idleness_scale`` = the sum of
+    all edges' travel times (``travel_time`` <= 1); idleness is clipped at
+    ``IDLENESS_BOUND`` = 100. The bounds are the same for every map and team.
     ``observation="global"`` adds ``idleness`` (N,), every vertex's idleness,
     whose size depends on the map; ``"teammates"`` adds ``teammate_time`` (8,),
     how soon a teammate could reach each neighbour (:mod:`topo_gym.teammates`);
     ``"regions"`` adds, per slot, the mean and highest idleness, the share of the
     vertices and the fraction of the team bound for the region a shortest path leaves
     by that slot (``region_idleness``, ``region_max``, ``region_share``,
-    ``region_agents``, each (8,): :mod:`topo_gym.regions`; the per-map models use it, as
-    it pays for teams in ``docs/learning.md``; ``"local"``, the default, is the fastest).
+    ``region_agents``, each (8,): :mod:`topo_gym.regions`).
 
     ## Rewards
     ``"visit"`` (default): the idleness of the vertices reached during the step
     (before the visit resets it), divided by ``idleness_scale`` (Santana et al.
-    2004); ``"visit_team"``: that times the team size, so a visit earns alike whatever the
-    team (a mixture of team sizes weighs each alike). ``"idleness"``: minus the integral of
-    the mean vertex idleness over the time the step advanced, divided by ``horizon *
-    idleness_scale``; an episode's return is then ``-AGI / idleness_scale`` with AGI over the
-    whole episode (with a ``warmup``, ``info["metrics"]`` leaves the warm-up out and the
-    reward does not). The default is what PPO learns from: in
+    2004). ``"idleness"``: minus the integral of the mean vertex idleness over
+    the time the step advanced, divided by ``horizon * idleness_scale``; an
+    episode's return is then ``-AGI / idleness_scale`` with AGI over the whole
+    episode (with a ``warmup``, ``info["metrics"]`` leaves the warm-up out and
+    the reward does not). The default is what PPO learns from: in
     ``docs/learning.md`` (``benchmarks/learning.py``) policies trained on
     ``"visit"`` beat CR while those trained on ``"idleness"``, the team's
     shared penalty, stay worse than random patrolling at the same budget.
@@ -98,7 +99,7 @@ class TopoPatrolEnv(gym.Env):
     TopoGraph, or a :class:`~topo_gym.maps.MapSource` resolved once for many envs;
     default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
-    ``observation`` ("local"/"global"/"teammates"/"regions"), ``reward`` ("visit"/"visit_team"/"idleness"),
+    ``observation`` ("local"/"global"/"teammates"/"regions"), ``reward`` ("visit"/"idleness"),
     ``illegal_action`` ("nearest"/"raise"), ``render_mode`` ("rgb_array"/"ansi"/"human",
     :mod:`topo_gym.render`), ``keep_log`` (True: record every visit in ``env.sim.log``,
     which evaluation's curves and CBLS read; False: keep only the O(V) state the metrics
@@ -337,8 +338,6 @@ class TopoPatrolEnv(gym.Env):
             reward = -gained * self._reward_norm
         else:
             reward = (sim.arrival_idleness_total - collected) * self._tick_to_obs
-            if self.reward_mode == "visit_team":
-                reward *= self.n_agents
         focus = self._focus_agent()
         info = self._info(focus)
         info["dt"] = (sim.tick - departed) * self.seconds_per_tick

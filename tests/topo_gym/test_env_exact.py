@@ -289,12 +289,6 @@ def test_line_two_agents_visit_reward():
     # step 9: v0 (20) + v1 (10); step 11: v1 (10); step 12: v0 (20) + v2 (40); step 14: v1 (20).
     collected = [0, 10, 30, 0, 10, 60, 0, 20, 30, 0, 10, 60, 0, 20, 0]
     assert [r for r, _, _ in steps] == pytest.approx([c / 30 for c in collected], rel=1e-12)
-    # "visit_team": the same, times the team size
-    env = TopoPatrolEnv(
-        map=line_graph(), n_agents=2, start=[0, 2], horizon=10.0, reward="visit_team"
-    )
-    _, steps = run(env, LINE2_ACTIONS)
-    assert [r for r, _, _ in steps] == pytest.approx([2 * c / 30 for c in collected], rel=1e-12)
 
 
 # ---- 4-cycle, weights 10, 20, 30, 40, speed 0.5 (1 tick = 0.2 s) ---------------------------
