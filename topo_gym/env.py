@@ -68,7 +68,8 @@ class TopoPatrolEnv(gym.Env):
     ``"regions"`` adds, per slot, the mean and highest idleness, the share of the
     vertices and the fraction of the team bound for the region a shortest path leaves
     by that slot (``region_idleness``, ``region_max``, ``region_share``,
-    ``region_agents``, each (8,): :mod:`topo_gym.regions`).
+    ``region_agents``, each (8,): :mod:`topo_gym.regions`; the per-map models use it, as it
+    pays for teams in ``docs/learning.md``; ``"local"``, the default, is the fastest).
 
     ## Rewards
     ``"visit"`` (default): the idleness of the vertices reached during the step
