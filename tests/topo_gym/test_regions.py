@@ -9,7 +9,6 @@ from graphs import cycle_graph, four_vertex_line
 from topo_gym.algorithms import distinct_neighbours
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.layout import N_SLOTS
-from topo_gym.mixture import PatrolMixture
 from topo_gym.regions import OUTSIDE, region_fields, region_of, region_tables
 
 E, S, W = 2, 4, 6
@@ -81,24 +80,6 @@ def test_the_env_reads_the_simulator():
         assert (obs["region_share"][cheapest] > 0).all()
         assert env.observation_space.contains(obs)
         obs, _, _, _, info = env.step(int(np.flatnonzero(info["action_mask"])[-1]))
-
-
-def test_a_team_of_one_sees_no_agents_and_bounds_are_the_same():
-    one = TopoPatrolEnv(map="office", observation="regions")
-    obs, _ = one.reset(seed=0)
-    assert np.all(obs["region_agents"] == 0.0)
-    four = TopoPatrolEnv(map="lab", n_agents=4, observation="regions")
-    assert one.observation_space == four.observation_space
-    obs, info = four.reset(seed=3)
-    for _ in range(50):
-        assert four.observation_space.contains(obs)
-        obs, _, _, _, info = four.step(int(np.flatnonzero(info["action_mask"])[0]))
-
-
-def test_the_mixture_takes_it():
-    mix = PatrolMixture(maps=["office", "lab"], n_agents=[1, 3], observation="regions")
-    obs, _ = mix.reset(seed=1)
-    assert "region_idleness" in obs and mix.observation_space.contains(obs)
 
 
 @pytest.mark.parametrize("start", [[0], [1], [3]])

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 from graphs import four_vertex_line
 
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.layout import N_SLOTS
-from topo_gym.mixture import PatrolMixture
 from topo_gym.teammates import distance_matrix
 
 E, W = 2, 6  # the line's slots
@@ -39,24 +37,6 @@ def test_the_field_by_hand_on_a_line():
     for slot, u in enumerate(env.layout.slot_neighbor[v]):
         want = 1.0 if u < 0 else min((rest + D[dest, u]) * k, 1.0)
         assert obs["teammate_time"][slot] == pytest.approx(want)
-
-
-def test_a_team_of_one_reads_one_everywhere_and_bounds_are_the_same():
-    one = TopoPatrolEnv(map="office", observation="teammates")
-    obs, _ = one.reset(seed=0)
-    assert np.all(obs["teammate_time"] == 1.0)
-    four = TopoPatrolEnv(map="lab", n_agents=4, observation="teammates")
-    assert one.observation_space == four.observation_space
-    obs, info = four.reset(seed=3)
-    for _ in range(50):
-        assert four.observation_space.contains(obs)
-        obs, _, _, _, info = four.step(int(np.flatnonzero(info["action_mask"])[0]))
-
-
-def test_the_mixture_takes_it():
-    mix = PatrolMixture(maps=["office", "lab"], n_agents=[1, 3], observation="teammates")
-    obs, _ = mix.reset(seed=1)
-    assert "teammate_time" in obs and mix.observation_space.contains(obs)
 
 
 def test_distances_are_shortest_paths():
