@@ -1,21 +1,21 @@
 # The committed models/example.zip: one MaskablePPO policy for teams of 1 to 4 agents on
 # patrolling_sim's shipped example graph (under the data root: docs/data.md), a team size drawn per episode.
 #   topo-train configs/train/example.yaml -o runs/example      (make train-all: every committed model)
-description: shared MaskablePPO policy for 1-4 agents on example, local observations
+description: shared MaskablePPO policy for 1-4 agents on example, regions observations (docs/learning.md)
 defaults:
   seed: 0
-  total_timesteps: 600000
+  total_timesteps: 1200000
   n_envs: 4
   vec_env: dummy
   checkpoint_every: 100000
   device: cpu
   eval_every: 51200
-  eval_episodes: 5
+  eval_episodes: 10
 env:
   map: data:anchors/patrolling_sim/maps/example/example.graph
   n_agents: [1, 2, 3, 4]
   horizon: 1800
-  observation: local
+  observation: regions   # docs/learning.md, office x 4: lower AGI than local and teammates
   reward: visit     # docs/learning.md
 ppo:
   policy: MultiInputPolicy
@@ -28,4 +28,4 @@ ppo:
   ent_coef: 0.01
   clip_range: 0.2
   policy_kwargs:
-    net_arch: [64, 64]
+    net_arch: [128, 128]  # docs/learning.md
