@@ -172,7 +172,10 @@ def test_set_values_are_typed_yaml():
         (["--set", "description.x=3"], "'description' is a value"),
         (["--set", "n_steps"], "expected key=value"),
         (["--set", "ppo.n_steps=[1"], "value is not a number"),
-        (["--set", "ppo.learning_rate=-1"], "ppo: learning_rate must be a number > 0, got -1"),
+        (
+            ["--set", "ppo.learning_rate=-1"],
+            "ppo: learning_rate must be a number > 0, or {linear: [START, END]} (from START at the first step to END at the last, START > 0 and END >= 0), got -1",
+        ),
         (["--set", "defaults.n_envs=x"], "defaults: n_envs must be a positive integer, got 'x'"),
         (
             ["--set", "env.horizn=5"],

@@ -270,7 +270,8 @@ def test_stale_temporaries_of_dead_runs_are_removed(tmp_path):
         (with_ppo(TINY, n_epochs=0), "cfg.yaml: ppo: n_epochs must be a positive integer, got 0"),
         (
             with_ppo(TINY, learning_rate=0),
-            "cfg.yaml: ppo: learning_rate must be a number > 0, got 0",
+            "cfg.yaml: ppo: learning_rate must be a number > 0, or {linear: [START, END]} (from START "
+            "at the first step to END at the last, START > 0 and END >= 0), got 0",
         ),
         (with_ppo(TINY, clip_range=0), "cfg.yaml: ppo: clip_range must be a number > 0, got 0"),
         (with_ppo(TINY, ent_coef=-1), "cfg.yaml: ppo: ent_coef must be a number >= 0, got -1"),
