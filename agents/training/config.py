@@ -6,8 +6,9 @@ making the env) and ``ppo`` (keyword arguments of sb3-contrib's MaskablePPO, and
 ``gamma_per_s``: a discount per simulated second that replaces the per-decision
 ``gamma``, see :mod:`agents.training.semi_mdp`).
 YAML is never evaluated: ``policy_kwargs.activation_fn`` is a name from
-:data:`ACTIVATIONS`, a decaying ``learning_rate`` is ``{linear: [START, END]}``. The ``ppo`` values MaskablePPO would refuse only once training
-runs, or would train into NaN with, are checked here (:data:`_PPO_RULES`, and the
+:data:`ACTIVATIONS`, a decaying ``learning_rate`` is ``{linear: [START, END]}``. The
+``ppo`` values MaskablePPO would refuse only once training runs, or would train into
+NaN with, are checked here (:data:`_PPO_RULES`, and the
 minibatches of a rollout against ``defaults.n_envs``). Errors are ValueErrors naming
 the file, the block and the key.
 
