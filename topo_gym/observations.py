@@ -1,7 +1,8 @@
 """The optional observation fields: what ``observation=`` adds to the local ones.
 
-Each mode but ``"local"`` is a class built once per env from its layout and the
-idleness clip, with ``spaces`` (its fields' boxes, added to the local ``Dict``) and
+Each mode but ``"local"`` is a class with ``fields`` (the names it adds, which tell a
+saved model's mode from its observation space), built once per env from its layout and
+the idleness clip, with ``spaces`` (its fields' boxes, added to the local ``Dict``) and
 ``read(sim, agent, v, k)``: the fields for the deciding ``agent`` at vertex ``v`` of the
 simulator ``sim``, ``k`` converting ticks to observation units (1 / ``idleness_scale``).
 
@@ -19,11 +20,13 @@ from .layout import Layout
 from .regions import Regions
 from .teammates import TeammateTimes
 
-__all__ = ["EXTRAS", "GlobalIdleness"]
+__all__ = ["EXTRAS", "GlobalIdleness", "mode_of"]
 
 
 class GlobalIdleness:
     """``idleness`` (V,): every vertex's shared idleness, clipped at ``bound``."""
+
+    fields = ("idleness",)
 
     def __init__(self, layout: Layout, bound: float):
         self.bound = bound
@@ -35,3 +38,10 @@ class GlobalIdleness:
 
 #: observation mode -> the class of its extra fields (None: the local fields only)
 EXTRAS = {"local": None, "global": GlobalIdleness, "teammates": TeammateTimes, "regions": Regions}
+
+
+def mode_of(names) -> str:
+    """The observation mode whose fields are among ``names`` (an observation space's
+    keys), ``"local"`` when no mode's are."""
+    names = set(names)
+    return next((m for m, c in EXTRAS.items() if c and names.issuperset(c.fields)), "local")

@@ -142,6 +142,8 @@ def region_fields(
 class Regions:
     """The fields as an env's extra observation (:mod:`topo_gym.observations`)."""
 
+    fields = FIELDS
+
     def __init__(self, layout: Layout, bound: float):
         self.tables, self.bound = region_tables(layout), bound
         idle = spaces.Box(0.0, bound, (N_SLOTS,), np.float32)

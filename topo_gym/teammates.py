@@ -26,6 +26,8 @@ __all__ = ["FIELD", "TeammateTimes", "distance_matrix", "teammate_time"]
 class TeammateTimes:
     """The field as an env's extra observation (:mod:`topo_gym.observations`)."""
 
+    fields = (FIELD,)
+
     def __init__(self, layout: Layout, bound: float):
         self.neighbours, self.distances = layout.neighbor_array, distance_matrix(layout)
         self.spaces = {FIELD: spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32)}

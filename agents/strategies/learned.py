@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from topo_gym.observations import mode_of
+
 from .base import Policy
 
 #: torch activation classes NumpyActor evaluates, by class name
@@ -115,18 +117,8 @@ class PPOPolicy(ModelPolicy):
         except Exception as exc:  # a zip that is not a model: zipfile, pickle, key errors
             raise ValueError(f"ppo: {self.path}: not a MaskablePPO model ({exc})") from None
         super().__init__(model, deterministic)
-        spaces = getattr(self.model.observation_space, "spaces", {})
-        # the env's observation="global" adds every vertex's idleness, "teammates" the
-        # teammates' times to each neighbour, "regions" what lies beyond each exit
-        self.observation = (
-            "global"
-            if "idleness" in spaces
-            else "teammates"
-            if "teammate_time" in spaces
-            else "regions"
-            if "region_idleness" in spaces
-            else "local"
-        )
+        # the env's observation mode the model was trained with, told by the fields it adds
+        self.observation = mode_of(getattr(self.model.observation_space, "spaces", {}))
 
     def check_env(self, env, where: str) -> None:
         """ValueError unless ``env``'s observations have the keys, shapes, dtypes and

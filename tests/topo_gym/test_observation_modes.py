@@ -8,6 +8,7 @@ import pytest
 
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.mixture import PatrolMixture
+from topo_gym.observations import mode_of
 
 #: mode -> (a field it adds, what that field reads for a team of one)
 ALONE = {"teammates": ("teammate_time", 1.0), "regions": ("region_agents", 0.0)}
@@ -32,3 +33,9 @@ def test_the_mixture_takes_it(mode):
     mix = PatrolMixture(maps=["office", "lab"], n_agents=[1, 3], observation=mode)
     obs, _ = mix.reset(seed=1)
     assert ALONE[mode][0] in obs and mix.observation_space.contains(obs)
+
+
+@pytest.mark.parametrize("mode", ["local", "global", "teammates", "regions"])
+def test_the_mode_is_told_by_the_fields_of_the_space(mode):
+    env = TopoPatrolEnv(map="lab", n_agents=2, observation=mode)
+    assert mode_of(env.observation_space.spaces) == mode
