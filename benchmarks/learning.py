@@ -61,12 +61,15 @@ VARIANTS = [
     Variant("visit, gamma 0.98 / s", "visit", 0.99, 0.98),
     Variant("visit, gamma 0.99 / s", "visit", 0.99, 0.99),
     Variant("visit, gamma 0.995 / s", "visit", 0.99, 0.995),
-    # observation features (topo_gym.teammates, topo_gym.regions), with the default reward
+    # observation features (topo_gym.teammates, topo_gym.regions, topo_gym.voronoi), with the default reward
     # and discount
     Variant("visit, gamma 0.98 / s, teammates", "visit", 0.99, 0.98, "teammates"),
     Variant("visit, gamma 0.98 / s, regions", "visit", 0.99, 0.98, "regions"),
     Variant(
         "visit, gamma 0.98 / s, regions, 128 x 128", "visit", 0.99, 0.98, "regions", (128, 128)
+    ),
+    Variant(
+        "visit, gamma 0.98 / s, voronoi, 128 x 128", "visit", 0.99, 0.98, "voronoi", (128, 128)
     ),
 ]
 

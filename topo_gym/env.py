@@ -67,9 +67,9 @@ class TopoPatrolEnv(gym.Env):
     how soon a teammate could reach each neighbour (:mod:`topo_gym.teammates`);
     ``"regions"`` adds, per slot, the mean and highest idleness, the share of the
     vertices and the fraction of the team bound for the region a shortest path leaves
-    by that slot (``region_idleness``, ``region_max``, ``region_share``,
-    ``region_agents``, each (8,): :mod:`topo_gym.regions`; the per-map models use it, as it
-    pays for teams in ``docs/learning.md``; ``"local"``, the default, is the fastest).
+    by that slot (``region_*``, each (8,): :mod:`topo_gym.regions`); ``"voronoi"`` adds
+    to those the same of the region's vertices no teammate reaches sooner (``voronoi_*``:
+    :mod:`topo_gym.voronoi`, pays for teams: ``docs/learning.md``); ``"local"`` is fastest.
 
     ## Rewards
     ``"visit"`` (default): the idleness of the vertices reached during the step
@@ -100,7 +100,7 @@ class TopoPatrolEnv(gym.Env):
     TopoGraph, or a :class:`~topo_gym.maps.MapSource` resolved once for many envs;
     default the bundled ``office``), ``n_agents`` (1), ``speed`` (1.0 m/s),
     ``start``, ``initial_poses``, ``horizon`` (1800 s), ``warmup`` (0 s),
-    ``observation`` ("local"/"global"/"teammates"/"regions"), ``reward`` ("visit"/"idleness"),
+    ``observation`` (a key of :data:`topo_gym.observations.EXTRAS`), ``reward`` ("visit"/"idleness"),
     ``illegal_action`` ("nearest"/"raise"), ``render_mode`` ("rgb_array"/"ansi"/"human",
     :mod:`topo_gym.render`), ``keep_log`` (True: record every visit in ``env.sim.log``,
     which evaluation's curves and CBLS read; False: keep only the O(V) state the metrics

@@ -8,7 +8,8 @@ simulator ``sim``, ``k`` converting ticks to observation units (1 / ``idleness_s
 
 - ``"global"``: :class:`GlobalIdleness`, every vertex's idleness (its size is the map's);
 - ``"teammates"``: :class:`~topo_gym.teammates.TeammateTimes`;
-- ``"regions"``: :class:`~topo_gym.regions.Regions`.
+- ``"regions"``: :class:`~topo_gym.regions.Regions`;
+- ``"voronoi"``: :class:`~topo_gym.voronoi.Voronoi`, the regions' fields and more.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from gymnasium import spaces
 from .layout import Layout
 from .regions import Regions
 from .teammates import TeammateTimes
+from .voronoi import Voronoi
 
 __all__ = ["EXTRAS", "GlobalIdleness", "mode_of"]
 
@@ -37,11 +39,18 @@ class GlobalIdleness:
 
 
 #: observation mode -> the class of its extra fields (None: the local fields only)
-EXTRAS = {"local": None, "global": GlobalIdleness, "teammates": TeammateTimes, "regions": Regions}
+EXTRAS = {
+    "local": None,
+    "global": GlobalIdleness,
+    "teammates": TeammateTimes,
+    "regions": Regions,
+    "voronoi": Voronoi,
+}
 
 
 def mode_of(names) -> str:
-    """The observation mode whose fields are among ``names`` (an observation space's
-    keys), ``"local"`` when no mode's are."""
+    """The observation mode with the most fields among ``names`` (an observation space's
+    keys: a mode may add to another's fields), ``"local"`` when no mode's are."""
     names = set(names)
-    return next((m for m, c in EXTRAS.items() if c and names.issuperset(c.fields)), "local")
+    held = [(len(c.fields), m) for m, c in EXTRAS.items() if c and names.issuperset(c.fields)]
+    return max(held)[1] if held else "local"

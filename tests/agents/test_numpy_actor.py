@@ -45,7 +45,7 @@ def test_other_shapes_and_sampling_go_through_predict():
     assert NumpyActor.of(model.policy) is None
 
 
-@pytest.mark.parametrize("observation", ["teammates", "regions"])
+@pytest.mark.parametrize("observation", ["teammates", "regions", "voronoi"])
 def test_a_model_plays_with_its_observation(tmp_path, observation):
     from agents.evaluation.grid import evaluate
     from agents.strategies import make_policy

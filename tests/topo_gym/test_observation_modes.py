@@ -11,7 +11,11 @@ from topo_gym.mixture import PatrolMixture
 from topo_gym.observations import mode_of
 
 #: mode -> (a field it adds, what that field reads for a team of one)
-ALONE = {"teammates": ("teammate_time", 1.0), "regions": ("region_agents", 0.0)}
+ALONE = {
+    "teammates": ("teammate_time", 1.0),
+    "regions": ("region_agents", 0.0),
+    "voronoi": ("region_agents", 0.0),
+}
 
 
 @pytest.mark.parametrize("mode", sorted(ALONE))
@@ -35,7 +39,7 @@ def test_the_mixture_takes_it(mode):
     assert ALONE[mode][0] in obs and mix.observation_space.contains(obs)
 
 
-@pytest.mark.parametrize("mode", ["local", "global", "teammates", "regions"])
+@pytest.mark.parametrize("mode", ["local", "global", "teammates", "regions", "voronoi"])
 def test_the_mode_is_told_by_the_fields_of_the_space(mode):
     env = TopoPatrolEnv(map="lab", n_agents=2, observation=mode)
     assert mode_of(env.observation_space.spaces) == mode

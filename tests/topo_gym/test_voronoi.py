@@ -1,0 +1,80 @@
+"""observation="voronoi": per exit, the part of its region the agent reaches first."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from graphs import four_vertex_line
+
+from topo_gym.env import TopoPatrolEnv
+from topo_gym.layout import N_SLOTS
+from topo_gym.regions import region_tables
+from topo_gym.teammates import distance_matrix
+from topo_gym.voronoi import FIELDS, cell_of, voronoi_fields
+
+E, W = 2, 6
+
+
+def line_costs():
+    # 0 -10- 1 -20- 2 -5- 3 (px)
+    return distance_matrix(TopoPatrolEnv(map=four_vertex_line()).layout)
+
+
+def test_the_cell_by_hand():
+    D = line_costs()
+    # agent 0 decides at 1; agent 1 heads for 3, there in 4 ticks: it reaches 2 at
+    # 4 + 5 = 9 (agent 0: 20) and 3 at 4 (agent 0: 25); 0 and 1 stay agent 0's
+    sim = SimpleNamespace(destination=[1, 3], arrival=[100, 104], tick=100)
+    assert cell_of(D, 0, 1, sim).tolist() == [True, True, False, False]
+    # heading for 3 but 30 ticks away: 3 at 30, 2 at 35; agent 0 needs 25 and 20
+    sim = SimpleNamespace(destination=[1, 3], arrival=[100, 130], tick=100)
+    assert cell_of(D, 0, 1, sim).tolist() == [True, True, True, True]
+    # agent 1 decides at 2 (where it stands overrides its entry); agent 0 stands at 0
+    # (arrived at 90): it reaches 1 at 10, agent 1 at 20
+    sim = SimpleNamespace(destination=[0, 3], arrival=[90, 77], tick=100)
+    assert cell_of(D, 1, 2, sim).tolist() == [False, False, True, True]
+
+
+def test_ties_go_to_the_lowest_index():
+    D = line_costs()
+    sim = SimpleNamespace(destination=[1, 1], arrival=[100, 100], tick=100)
+    assert cell_of(D, 0, 1, sim).all()
+    assert not cell_of(D, 1, 1, sim).any()
+
+
+def test_the_fields_by_hand():
+    tables = region_tables(TopoPatrolEnv(map=four_vertex_line()).layout)
+    idleness = np.array([4.0, 9.0, 1.0, 3.0])
+    mine = np.array([True, True, False, True])
+    got = voronoi_fields(tables, 1, idleness, mine, bound=3.5)  # at 1: W {0}, E {2, 3}
+    want = {name: np.zeros(N_SLOTS) for name in got}
+    want["voronoi_idleness"][W], want["voronoi_idleness"][E] = 3.5, 1.5  # (0 + 3) / 2
+    want["voronoi_max"][W], want["voronoi_max"][E] = 3.5, 3.0
+    want["voronoi_share"][W], want["voronoi_share"][E] = 1.0, 0.5
+    for name, value in got.items():
+        np.testing.assert_allclose(value, want[name])
+        assert value.dtype == np.float32
+
+
+@pytest.mark.parametrize("n_agents", [1, 3])
+def test_the_env_reads_the_simulator(n_agents):
+    env = TopoPatrolEnv(map="office", n_agents=n_agents, observation="voronoi")
+    assert set(FIELDS) <= set(env.observation_space.spaces)
+    obs, info = env.reset(seed=5)
+    tables = region_tables(env.layout)
+    D = distance_matrix(env.layout)
+    k = 1.0 / env.layout.total_weight
+    for _ in range(40):
+        agent, v = info["agent"], info["vertex"]
+        mine = cell_of(D, agent, v, env.sim)
+        want = voronoi_fields(tables, v, env.sim.idleness_all() * k, mine, 100.0)
+        for name, value in want.items():
+            np.testing.assert_array_equal(obs[name], value)
+        if n_agents == 1:  # a team of one holds every vertex
+            np.testing.assert_array_equal(obs["voronoi_idleness"], obs["region_idleness"])
+            np.testing.assert_array_equal(obs["voronoi_share"], obs["region_share"] > 0)
+        assert (obs["voronoi_share"] <= (obs["region_share"] > 0)).all()
+        assert env.observation_space.contains(obs)
+        obs, _, _, _, info = env.step(int(np.flatnonzero(info["action_mask"])[-1]))
