@@ -39,9 +39,13 @@ __all__ = [
     "OUTSIDE",
     "RegionTables",
     "Regions",
+    "clipped",
+    "region_agents",
     "region_fields",
     "region_of",
     "region_tables",
+    "slot_stats",
+    "teammates_of",
 ]
 
 
@@ -49,12 +53,13 @@ class RegionTables(NamedTuple):
     """Per vertex v: ``slot[v]`` (V,) int8, the region of every vertex seen from v
     (``OUTSIDE`` for v itself and unreachable ones); ``order[v]`` the vertices of the
     non-empty regions grouped by slot, ``starts[v]`` where each group begins in it,
-    ``slots[v]`` the group's slot and ``share[v]`` (8,) float32 each slot's fraction of
-    the map's vertices."""
+    ``sizes[v]`` (float64) its length, ``slots[v]`` the group's slot and ``share[v]``
+    (8,) float32 each slot's fraction of the map's vertices."""
 
     slot: np.ndarray
     order: list[np.ndarray]
     starts: list[np.ndarray]
+    sizes: list[np.ndarray]
     slots: list[np.ndarray]
     share: np.ndarray
 
@@ -91,7 +96,7 @@ def region_tables(layout: Layout) -> RegionTables:
     if "region_tables" not in cache:
         table = region_of(layout)
         n = layout.n_vertices
-        order, starts, slots = [], [], []
+        order, starts, sizes, slots = [], [], [], []
         share = np.zeros((n, N_SLOTS), dtype=np.float32)
         for v in range(n):  # once per graph
             row = table[v]
@@ -101,42 +106,65 @@ def region_tables(layout: Layout) -> RegionTables:
             nonempty = np.flatnonzero(counts)
             order.append(grouped)
             starts.append(np.concatenate(([0], np.cumsum(counts[nonempty])[:-1])).astype(np.intp))
+            sizes.append(counts[nonempty].astype(np.float64))
             slots.append(nonempty)
             share[v] = counts / max(n, 1)
-        cache["region_tables"] = RegionTables(table, order, starts, slots, share)
+        cache["region_tables"] = RegionTables(table, order, starts, sizes, slots, share)
     return cache["region_tables"]
+
+
+def slot_stats(tables: RegionTables, v: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per slot of vertex ``v``: the mean and the highest of each row of ``rows`` (r, V)
+    over the slot's region, each (r, 8) float64, 0 for a slot without one. One pair of
+    ``reduceat`` calls for all the rows."""
+    mean = np.zeros((rows.shape[0], N_SLOTS))
+    high = np.zeros((rows.shape[0], N_SLOTS))
+    slots = tables.slots[v]
+    if slots.size:
+        values, starts = rows[:, tables.order[v]], tables.starts[v]
+        mean[:, slots] = np.add.reduceat(values, starts, axis=1) / tables.sizes[v]
+        high[:, slots] = np.maximum.reduceat(values, starts, axis=1)
+    return mean, high
+
+
+def region_agents(tables: RegionTables, v: int, destinations, team: float) -> np.ndarray:
+    """``region_agents`` at ``v``: per slot, ``team`` (1 / team size) times the number of
+    ``destinations`` (the other agents') in the slot's region, float32."""
+    agents = np.zeros(N_SLOTS, dtype=np.float32)
+    if len(destinations):
+        counts = np.bincount(tables.slot[v][destinations], minlength=N_SLOTS + 1)
+        agents[:] = counts[:N_SLOTS] * team
+    return agents
+
+
+def clipped(values: np.ndarray, bound: float) -> np.ndarray:
+    """``values`` clipped at ``bound``, as float32 (the observed idleness)."""
+    return np.minimum(values, bound).astype(np.float32)
 
 
 def region_fields(
     tables: RegionTables,
     v: int,
     idleness: np.ndarray,
-    destinations: np.ndarray,
+    destinations,
     team: float,
     bound: float,
 ) -> dict[str, np.ndarray]:
     """The four fields at vertex ``v``: ``idleness`` (V,) every vertex's idleness in
     observation units, ``destinations`` the other agents' destination vertices, ``team``
     = 1 / team size."""
-    mean = np.zeros(N_SLOTS, dtype=np.float32)
-    high = np.zeros(N_SLOTS, dtype=np.float32)
-    slots = tables.slots[v]
-    if slots.size:
-        values = idleness[tables.order[v]]
-        starts = tables.starts[v]
-        sizes = np.diff(np.append(starts, values.size))
-        mean[slots] = np.minimum(np.add.reduceat(values, starts) / sizes, bound)
-        high[slots] = np.minimum(np.maximum.reduceat(values, starts), bound)
-    agents = np.zeros(N_SLOTS, dtype=np.float32)
-    if len(destinations):
-        counts = np.bincount(tables.slot[v][destinations], minlength=N_SLOTS + 1)
-        agents[:] = counts[:N_SLOTS] * team
+    mean, high = slot_stats(tables, v, idleness[None])
     return {
-        "region_idleness": mean,
-        "region_max": high,
+        "region_idleness": clipped(mean[0], bound),
+        "region_max": clipped(high[0], bound),
         "region_share": tables.share[v].copy(),
-        "region_agents": agents,
+        "region_agents": region_agents(tables, v, destinations, team),
     }
+
+
+def teammates_of(sim, agent: int) -> tuple[list[int], float]:
+    """The other agents' destinations in ``sim`` and 1 / team size."""
+    return sim.destination[:agent] + sim.destination[agent + 1 :], 1.0 / len(sim.destination)
 
 
 class Regions:
@@ -151,6 +179,5 @@ class Regions:
         self.spaces = dict(zip(FIELDS, (idle, idle, unit, unit), strict=True))
 
     def read(self, sim, agent: int, v: int, k: float) -> dict[str, np.ndarray]:
-        others = sim.destination[:agent] + sim.destination[agent + 1 :]
-        team = 1.0 / len(sim.destination)
+        others, team = teammates_of(sim, agent)
         return region_fields(self.tables, v, sim.idleness_all() * k, others, team, self.bound)

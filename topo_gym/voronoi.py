@@ -18,25 +18,28 @@ of :mod:`topo_gym.regions` (seen from v), per slot of v the observation adds to 
 
 A team of one holds every vertex: the fields then repeat ``region_idleness``,
 ``region_max`` and 1 for every non-empty region. Slots without a region read 0. The
-bounds are the same for every map and team. Per step the work is O(team x V) numpy (the
-costs are the cached all-pairs table of :func:`topo_gym.teammates.distance_matrix`), no
-Python loop over vertices.
+bounds are the same for every map and team. Per step one compiled pass
+(:func:`_fields_kernel`, numba) of O(team x V) over the cached all-pairs costs of
+:func:`topo_gym.teammates.distance_matrix` reads every field; :func:`cell_of`,
+:func:`voronoi_fields` and :func:`topo_gym.regions.region_fields` are the numpy
+statement of the same rules that the tests hold it to.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 from .layout import N_SLOTS, Layout
 from .regions import FIELDS as REGION_FIELDS
-from .regions import Regions, RegionTables
+from .regions import Regions, RegionTables, clipped, slot_stats
 from .teammates import distance_matrix
 
 OWN_FIELDS = ("voronoi_idleness", "voronoi_max", "voronoi_share")
 FIELDS = REGION_FIELDS + OWN_FIELDS
 
-__all__ = ["FIELDS", "OWN_FIELDS", "Voronoi", "cell_of", "voronoi_fields"]
+__all__ = ["FIELDS", "KERNEL_ROWS", "OWN_FIELDS", "Voronoi", "cell_of", "voronoi_fields"]
 
 
 def cell_of(D: np.ndarray, agent: int, v: int, sim) -> np.ndarray:
@@ -55,36 +58,92 @@ def voronoi_fields(
 ) -> dict[str, np.ndarray]:
     """The three own fields at vertex ``v``: ``idleness`` (V,) every vertex's idleness in
     observation units, ``mine`` (V,) bool the agent's vertices (:func:`cell_of`)."""
-    mean = np.zeros(N_SLOTS, dtype=np.float32)
-    high = np.zeros(N_SLOTS, dtype=np.float32)
-    share = np.zeros(N_SLOTS, dtype=np.float32)
-    slots = tables.slots[v]
-    if slots.size:
-        order, starts = tables.order[v], tables.starts[v]
-        held = mine[order].astype(np.float64)
-        values = idleness[order] * held
-        sizes = np.diff(np.append(starts, values.size))
-        mean[slots] = np.minimum(np.add.reduceat(values, starts) / sizes, bound)
-        high[slots] = np.minimum(np.maximum.reduceat(values, starts), bound)
-        share[slots] = np.add.reduceat(held, starts) / sizes
-    return {"voronoi_idleness": mean, "voronoi_max": high, "voronoi_share": share}
+    held = mine.astype(np.float64)
+    mean, high = slot_stats(tables, v, np.stack((idleness * held, held)))
+    return {
+        "voronoi_idleness": clipped(mean[0], bound),
+        "voronoi_max": clipped(high[0], bound),
+        "voronoi_share": mean[1].astype(np.float32),
+    }
+
+
+#: the rows of :func:`_fields_kernel`'s result, in order
+KERNEL_ROWS = ("region_idleness", "region_max", "region_agents") + OWN_FIELDS
+
+
+@njit(cache=True)
+def _fields_kernel(idle, D, slot_row, v, agent, dest, rest, team, bound):  # pragma: no cover
+    """(6, 8) float64, the rows of ``KERNEL_ROWS`` at vertex ``v`` for ``agent``:
+    ``idle`` (V,) the idleness in observation units, ``slot_row`` (V,) the region of each
+    vertex seen from v (``OUTSIDE``: none), ``dest`` and ``rest`` every agent's
+    destination and ticks left to it (the agent's own entries are ignored), ``team`` = 1
+    / team size. A vertex is the agent's unless a teammate's time to it is lower, or equal
+    with a lower index (:func:`cell_of`)."""
+    out = np.zeros((6, N_SLOTS))
+    count = np.zeros(N_SLOTS)
+    n_agents = dest.shape[0]
+    for u in range(idle.shape[0]):
+        s = slot_row[u]
+        if s >= N_SLOTS:
+            continue
+        x = idle[u]
+        count[s] += 1.0
+        out[0, s] += x
+        if x > out[1, s]:
+            out[1, s] = x
+        mine = D[v, u]
+        held = True
+        for j in range(n_agents):
+            if j != agent:
+                t = rest[j] + D[dest[j], u]
+                if t < mine or (t == mine and j < agent):
+                    held = False
+                    break
+        if held:
+            out[3, s] += x
+            out[5, s] += 1.0
+            if x > out[4, s]:
+                out[4, s] = x
+    for j in range(n_agents):
+        if j != agent and slot_row[dest[j]] < N_SLOTS:
+            out[2, slot_row[dest[j]]] += team
+    for s in range(N_SLOTS):
+        if count[s] > 0.0:
+            out[0, s] /= count[s]
+            out[3, s] /= count[s]
+            out[5, s] /= count[s]
+        for r in (0, 1, 3, 4):
+            out[r, s] = min(out[r, s], bound)
+    return out
 
 
 class Voronoi(Regions):
     """The regions' fields and the agent's cell in each, as an env's extra observation
-    (:mod:`topo_gym.observations`)."""
+    (:mod:`topo_gym.observations`): one compiled pass per step."""
 
     fields = FIELDS
 
     def __init__(self, layout: Layout, bound: float):
         super().__init__(layout, bound)
-        self.distances = distance_matrix(layout)
+        self.distances = np.ascontiguousarray(distance_matrix(layout), dtype=np.float64)
         idle = spaces.Box(0.0, bound, (N_SLOTS,), np.float32)
         unit = spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32)
         self.spaces.update(zip(OWN_FIELDS, (idle, idle, unit), strict=True))
 
     def read(self, sim, agent: int, v: int, k: float) -> dict[str, np.ndarray]:
-        out = super().read(sim, agent, v, k)
-        mine = cell_of(self.distances, agent, v, sim)
-        out.update(voronoi_fields(self.tables, v, sim.idleness_all() * k, mine, self.bound))
+        dest = np.asarray(sim.destination, dtype=np.intp)
+        rest = np.maximum(np.asarray(sim.arrival, dtype=np.float64) - sim.tick, 0.0)
+        rows = _fields_kernel(
+            sim.idleness_all() * k,
+            self.distances,
+            self.tables.slot[v],
+            v,
+            agent,
+            dest,
+            rest,
+            1.0 / len(dest),
+            self.bound,
+        ).astype(np.float32)
+        out = dict(zip(KERNEL_ROWS, rows, strict=True))
+        out["region_share"] = self.tables.share[v].copy()
         return out

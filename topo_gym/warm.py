@@ -1,7 +1,8 @@
 """Compile (or load from numba's cache) every numba kernel of the project up front.
 
 The extraction's kernels (:mod:`extraction.warm`) and the env's shortest-path searches
-(:mod:`topo_gym.algorithms`, used by ``start="spread"``) compile on first use and are
+(:mod:`topo_gym.algorithms`, used by ``start="spread"``) and the ``"voronoi"``
+observation's pass (:mod:`topo_gym.voronoi`) compile on first use and are
 cached in ``__pycache__``; ``make`` runs ``python -m topo_gym.warm`` at set-up so that
 no timed run, test or first user command pays for the compilation.
 """
@@ -17,16 +18,17 @@ from extraction.warm import warm as warm_extraction
 from .algorithms import _farthest_points, _lower_from, distances_from
 from .env import TopoPatrolEnv
 from .maps import resolve
+from .voronoi import _fields_kernel
 
 
 def warm() -> tuple[float, list[str]]:
     """Run every kernel once; (seconds, kernels compiled rather than loaded)."""
     start = time.perf_counter()
     _, compiled = warm_extraction()
-    env = TopoPatrolEnv(resolve("office"), n_agents=2)
-    env.reset(seed=0)  # start="spread": the farthest-points search
+    env = TopoPatrolEnv(resolve("office"), n_agents=2, observation="voronoi")
+    env.reset(seed=0)  # start="spread": the farthest-points search; the voronoi pass
     distances_from(env.layout, 0)
-    kernels = (_lower_from, _farthest_points)
+    kernels = (_lower_from, _farthest_points, _fields_kernel)
     compiled += compiled_among(kernels)
     return time.perf_counter() - start, compiled
 

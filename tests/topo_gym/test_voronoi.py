@@ -10,9 +10,9 @@ from graphs import four_vertex_line
 
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.layout import N_SLOTS
-from topo_gym.regions import region_tables
+from topo_gym.regions import region_fields, region_tables
 from topo_gym.teammates import distance_matrix
-from topo_gym.voronoi import FIELDS, cell_of, voronoi_fields
+from topo_gym.voronoi import FIELDS, Voronoi, cell_of, voronoi_fields
 
 E, W = 2, 6
 
@@ -58,7 +58,7 @@ def test_the_fields_by_hand():
         assert value.dtype == np.float32
 
 
-@pytest.mark.parametrize("n_agents", [1, 3])
+@pytest.mark.parametrize("n_agents", [1, 3, 4])
 def test_the_env_reads_the_simulator(n_agents):
     env = TopoPatrolEnv(map="office", n_agents=n_agents, observation="voronoi")
     assert set(FIELDS) <= set(env.observation_space.spaces)
@@ -66,15 +66,39 @@ def test_the_env_reads_the_simulator(n_agents):
     tables = region_tables(env.layout)
     D = distance_matrix(env.layout)
     k = 1.0 / env.layout.total_weight
-    for _ in range(40):
+    for _ in range(60):  # the compiled pass against the numpy statement of the rules
         agent, v = info["agent"], info["vertex"]
-        mine = cell_of(D, agent, v, env.sim)
-        want = voronoi_fields(tables, v, env.sim.idleness_all() * k, mine, 100.0)
+        idleness = env.sim.idleness_all() * k
+        want = voronoi_fields(tables, v, idleness, cell_of(D, agent, v, env.sim), 100.0)
+        others = [d for j, d in enumerate(env.sim.destination) if j != agent]
+        want.update(region_fields(tables, v, idleness, others, 1 / n_agents, 100.0))
+        assert set(want) == set(FIELDS)
         for name, value in want.items():
-            np.testing.assert_array_equal(obs[name], value)
+            np.testing.assert_allclose(obs[name], value, rtol=1e-6, atol=1e-7)
+            assert obs[name].dtype == np.float32 and obs[name].shape == (N_SLOTS,)
         if n_agents == 1:  # a team of one holds every vertex
             np.testing.assert_array_equal(obs["voronoi_idleness"], obs["region_idleness"])
             np.testing.assert_array_equal(obs["voronoi_share"], obs["region_share"] > 0)
         assert (obs["voronoi_share"] <= (obs["region_share"] > 0)).all()
         assert env.observation_space.contains(obs)
         obs, _, _, _, info = env.step(int(np.flatnonzero(info["action_mask"])[-1]))
+
+
+@pytest.mark.parametrize(
+    "destination, arrival, agent, v",
+    [([1, 3], [100, 104], 0, 1), ([1, 1], [100, 100], 0, 1), ([1, 1], [100, 100], 1, 1),
+     ([0, 3, 2], [90, 77, 120], 1, 2), ([2, 2, 2], [100, 100, 100], 2, 2)],
+)  # fmt: skip
+def test_the_compiled_pass_breaks_ties_as_the_rules(destination, arrival, agent, v):
+    layout = TopoPatrolEnv(map=four_vertex_line()).layout
+    idleness = np.array([40.0, 90.0, 10.0, 30.0])
+    sim = SimpleNamespace(
+        destination=destination, arrival=arrival, tick=100, idleness_all=lambda: idleness
+    )
+    got = Voronoi(layout, bound=3.5).read(sim, agent, v, k=0.1)
+    tables, D = region_tables(layout), distance_matrix(layout)
+    want = voronoi_fields(tables, v, idleness * 0.1, cell_of(D, agent, v, sim), 3.5)
+    others = [d for j, d in enumerate(destination) if j != agent]
+    want.update(region_fields(tables, v, idleness * 0.1, others, 1 / len(destination), 3.5))
+    for name, value in want.items():
+        np.testing.assert_allclose(got[name], value, rtol=1e-6)
