@@ -1,7 +1,7 @@
 # The committed models/office.zip: one MaskablePPO policy for teams of 1 to 4 agents on
 # the bundled office map, a team size drawn per episode.
 #   topo-train configs/train/office.yaml -o runs/office      (make train-all: every committed model)
-description: shared MaskablePPO policy for 1-4 agents on office, regions observations (docs/learning.md)
+description: shared MaskablePPO policy for 1-4 agents on office, voronoi observations (docs/learning.md)
 defaults:
   seed: 0
   total_timesteps: 1500000
@@ -15,7 +15,7 @@ env:
   map: office
   n_agents: [1, 2, 3, 4]
   horizon: 1800
-  observation: regions   # docs/learning.md, office x 4: lower AGI than local and teammates
+  observation: voronoi   # docs/learning.md, office x 4: lower AGI than local, teammates and regions
   reward: visit     # docs/learning.md
 ppo:
   policy: MultiInputPolicy
