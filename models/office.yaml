@@ -25,7 +25,7 @@ ppo:
   n_epochs: 10
   gamma_per_s: 0.98 # per simulated second (docs/learning.md: on a cycle, per decision settles at 1.6x the optimum)
   gae_lambda: 0.95
-  ent_coef: 0.003    # on office's validation seeds, a lower mean AGI than 0.01 (the other maps keep 0.01)
+  ent_coef: 0.003    # on office's validation seeds (regions obs), a lower mean AGI than 0.01 (other maps: 0.01)
   clip_range: 0.2
   policy_kwargs:
     net_arch: [128, 128]  # docs/learning.md
