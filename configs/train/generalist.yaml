@@ -2,7 +2,7 @@
 # trained only on floors drawn by the project's generator (agents/training/floors.py; the
 # bundled maps' seeds skipped), scored zero-shot on patrolling_sim's maps by make study.
 #   topo-train configs/train/generalist.yaml -o runs/generalist   (make train-all)
-description: shared MaskablePPO policy for 1-8 agents, trained on generated floors only
+description: shared MaskablePPO policy for 1-8 agents, trained on generated floors only, voronoi observations
 defaults:
   seed: 0
   total_timesteps: 1200000
@@ -10,7 +10,7 @@ defaults:
   vec_env: dummy
   checkpoint_every: 200000
   device: cpu
-  eval_every: 100000
+  eval_every: 200000   # each evaluation plays 192 episodes: half as many keeps the run under 15 minutes
   eval_episodes: 4
 floors:
   count: 200                      # training floors
@@ -22,7 +22,7 @@ floors:
 env:
   n_agents: [1, 2, 3, 4, 6, 8]
   horizon: 1800
-  observation: local
+  observation: voronoi   # on the validation floors, a lower mean AGI than local (docs/agents.md)
   reward: visit     # docs/learning.md
 ppo:
   policy: MultiInputPolicy
@@ -35,4 +35,4 @@ ppo:
   ent_coef: 0.01
   clip_range: 0.2
   policy_kwargs:
-    net_arch: [64, 64]
+    net_arch: [128, 128]  # as the per-map models (docs/learning.md)
