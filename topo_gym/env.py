@@ -68,8 +68,8 @@ class TopoPatrolEnv(gym.Env):
     ``"regions"`` adds, per slot, the mean and highest idleness, the share of the
     vertices and the fraction of the team bound for the region a shortest path leaves
     by that slot (``region_*``, each (8,): :mod:`topo_gym.regions`); ``"voronoi"`` adds
-    to those the same of the region's vertices no teammate reaches sooner (``voronoi_*``:
-    :mod:`topo_gym.voronoi`, pays for teams: ``docs/learning.md``); ``"local"`` is fastest.
+    to those the same of the region's vertices no teammate reaches sooner (ties: lowest
+    index; ``voronoi_*``: :mod:`topo_gym.voronoi`); ``"local"`` is the fastest.
 
     ## Rewards
     ``"visit"`` (default): the idleness of the vertices reached during the step

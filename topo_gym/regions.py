@@ -53,7 +53,7 @@ class RegionTables(NamedTuple):
     """Per vertex v: ``slot[v]`` (V,) int8, the region of every vertex seen from v
     (``OUTSIDE`` for v itself and unreachable ones); ``order[v]`` the vertices of the
     non-empty regions grouped by slot, ``starts[v]`` where each group begins in it,
-    ``sizes[v]`` (float64) its length, ``slots[v]`` the group's slot and ``share[v]``
+    ``sizes[v]`` (float64) each group's length, ``slots[v]`` the group's slot and ``share[v]``
     (8,) float32 each slot's fraction of the map's vertices."""
 
     slot: np.ndarray

@@ -20,7 +20,8 @@ A team of one holds every vertex: the fields then repeat ``region_idleness``,
 ``region_max`` and 1 for every non-empty region. Slots without a region read 0. The
 bounds are the same for every map and team. Per step one compiled pass
 (:func:`_fields_kernel`, numba) of O(team x V) over the cached all-pairs costs of
-:func:`topo_gym.teammates.distance_matrix` reads every field; :func:`cell_of`,
+:func:`topo_gym.teammates.distance_matrix` reads every field but ``region_share`` (a
+table's row); :func:`cell_of`,
 :func:`voronoi_fields` and :func:`topo_gym.regions.region_fields` are the numpy
 statement of the same rules that the tests hold it to.
 """
@@ -46,7 +47,7 @@ def cell_of(D: np.ndarray, agent: int, v: int, sim) -> np.ndarray:
     """(V,) bool: the vertices ``agent``, standing at ``v``, reaches before any teammate
     of the simulator ``sim`` (each agent's ``destination`` and ``arrival`` tick at
     ``sim.tick``); ``D`` the all-pairs shortest-path costs in ticks."""
-    dest = np.asarray(sim.destination, dtype=np.intp)
+    dest = np.array(sim.destination, dtype=np.intp)  # a copy: the agent's entry is set
     rest = np.maximum(np.asarray(sim.arrival, dtype=np.float64) - sim.tick, 0.0)
     dest[agent], rest[agent] = v, 0.0
     times = rest[:, None] + D[dest]  # (team, V)

@@ -24,6 +24,8 @@ def test_a_team_of_one_and_the_bounds_of_every_map_and_team(mode):
     one = TopoPatrolEnv(map="office", observation=mode)
     obs, _ = one.reset(seed=0)
     assert np.all(obs[field] == alone)
+    if mode == "voronoi":  # a team of one holds every vertex of every region
+        np.testing.assert_array_equal(obs["voronoi_share"], obs["region_share"] > 0)
     four = TopoPatrolEnv(map="lab", n_agents=4, observation=mode)
     assert one.observation_space == four.observation_space
     obs, info = four.reset(seed=3)

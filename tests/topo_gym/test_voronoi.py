@@ -6,8 +6,9 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from graphs import four_vertex_line
+from graphs import four_vertex_line, route
 
+from extraction.graph import MapInfo, build_graph
 from topo_gym.env import TopoPatrolEnv
 from topo_gym.layout import N_SLOTS
 from topo_gym.regions import region_fields, region_tables
@@ -93,7 +94,7 @@ def test_the_compiled_pass_breaks_ties_as_the_rules(destination, arrival, agent,
     layout = TopoPatrolEnv(map=four_vertex_line()).layout
     idleness = np.array([40.0, 90.0, 10.0, 30.0])
     sim = SimpleNamespace(
-        destination=destination, arrival=arrival, tick=100, idleness_all=lambda: idleness
+        destination=destination, arrival=arrival, tick=100, idleness_all=lambda x=idleness: x
     )
     got = Voronoi(layout, bound=3.5).read(sim, agent, v, k=0.1)
     tables, D = region_tables(layout), distance_matrix(layout)
@@ -102,3 +103,44 @@ def test_the_compiled_pass_breaks_ties_as_the_rules(destination, arrival, agent,
     want.update(region_fields(tables, v, idleness * 0.1, others, 1 / len(destination), 3.5))
     for name, value in want.items():
         np.testing.assert_allclose(got[name], value, rtol=1e-6)
+
+
+def parallel_edges_graph():
+    """0 - 1 twice (east, 30 px, and a 50 px detour leaving north-east: its region is
+    empty), 1 - 2 - 3 - 0 round a square, and a dead end 2 - 4."""
+    p = [(10, 10), (40, 10), (40, 40), (10, 40), (60, 40)]
+    detour = route(p[0], (20, 0), (50, 0), p[1])  # 50 px against 30
+    edges = [(0, 1, route(p[0], p[1])), (0, 1, detour)]
+    edges += [(a, b, route(p[a], p[b])) for a, b in ((1, 2), (2, 3), (3, 0), (2, 4))]
+    return build_graph(p, edges, MapInfo(80, 80, 0.1))
+
+
+@pytest.mark.parametrize("graph", ["office", "parallel"])
+def test_the_compiled_pass_agrees_with_the_rules_on_random_teams(graph):
+    source = parallel_edges_graph() if graph == "parallel" else graph
+    layout = TopoPatrolEnv(map=source).layout
+    tables, D = region_tables(layout), distance_matrix(layout)
+    n = layout.n_vertices
+    fields = Voronoi(layout, bound=0.5)
+    rng = np.random.default_rng(7)
+    ties = 0
+    for _ in range(300):
+        team = int(rng.integers(1, 6))
+        agent, v = int(rng.integers(team)), int(rng.integers(n))
+        destination = rng.integers(n, size=team).tolist()
+        if rng.random() < 0.3:  # teammates on the agent's vertex: ties
+            destination = [v] * team
+        arrival = (100 + rng.integers(-20, 40, size=team) * (rng.random() < 0.7)).tolist()
+        idleness = rng.random(n) * 2.0
+        sim = SimpleNamespace(
+            destination=destination, arrival=arrival, tick=100, idleness_all=lambda x=idleness: x
+        )
+        got = fields.read(sim, agent, v, k=0.5)
+        mine = cell_of(D, agent, v, sim)
+        want = voronoi_fields(tables, v, idleness * 0.5, mine, 0.5)
+        others = destination[:agent] + destination[agent + 1 :]
+        want.update(region_fields(tables, v, idleness * 0.5, others, 1 / team, 0.5))
+        for name, value in want.items():
+            np.testing.assert_allclose(got[name], value, rtol=1e-6, atol=1e-7)
+        ties += team > 1 and destination == [v] * team
+    assert ties > 20
