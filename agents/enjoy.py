@@ -5,7 +5,8 @@ its metrics printed (the habit of rl-zoo's enjoy script).
     python -m agents.enjoy --policy ppo:runs/office/model.zip -o out/enjoy
 
 A ``ppo:RUN/model.zip`` given without ``--map`` and ``--agents`` plays on its run's
-map and team size, with its env settings (the run's ``config.yaml``). Writes
+map and team size, with its env settings (the run's ``config.yaml``); a run on several
+maps or team sizes plays its first of each, as its report's GIF does. Writes
 ``OUT/<map>-<policy>.gif`` and ``OUT/<map>-<policy>-metrics.json``.
 """
 
@@ -16,7 +17,7 @@ import sys
 from pathlib import Path
 
 from agents.evaluation.grid import policy_of
-from agents.training.config import env_kwargs, run_config
+from agents.training.config import env_grid, env_kwargs, run_config
 from agents.training.report import GIF_FRAMES, policy_gif
 from agents.training.scores import make_eval_env
 from topo_base.atomic import atomic_write_text
@@ -37,7 +38,8 @@ def enjoy(
 ) -> dict:
     """Play one episode of ``policy`` (a strategy name or ``ppo:PATH``) from ``seed``
     and write its GIF and metrics into ``out``; returns the record written. Without
-    ``map_arg`` and ``n_agents`` a model plays on its run's map and team size."""
+    ``map_arg`` and ``n_agents`` a model plays on its run's map and team size (the first
+    of each of a mixed run)."""
     if not (isinstance(frames, int) and frames >= 1):
         raise ValueError(f"--frames must be an integer >= 1, got {frames!r}")
     found = run_config(policy)
@@ -49,6 +51,9 @@ def enjoy(
         )
     player = policy_of(policy)
     env_block = dict(run["env"]) if run is not None else {}
+    maps, sizes = env_grid(env_block)
+    if len(maps) > 1 or len(sizes) > 1:  # a mixed run: its first pair, as its report's GIF
+        env_block["map"], env_block["n_agents"] = maps[0], sizes[0]
     if map_arg is not None:
         env_block["map"] = map_arg
     if n_agents is not None:

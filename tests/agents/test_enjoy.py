@@ -76,6 +76,27 @@ def test_a_model_plays_on_its_runs_map_and_team(tmp_path, capfd):
     assert capfd.readouterr().out.startswith("office, 1 agents, ppo:")
 
 
+def test_a_mixed_run_plays_its_first_map_and_team_size(tmp_path, capfd):
+    from sb3_contrib import MaskablePPO
+
+    from agents.training.train import _make_env
+
+    run = tmp_path / "run"
+    run.mkdir()
+    cfg = config_for_map(["lab", "office"], [2, 3], {"env.horizon": 40})
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg))
+    one = {**cfg["env"], "map": "lab", "n_agents": 2}
+    MaskablePPO("MultiInputPolicy", _make_env(one, 0)(), n_steps=8, batch_size=8, seed=0).save(
+        run / "model.zip"
+    )
+    model = f"ppo:{run / 'model.zip'}"
+    assert main(["--policy", model, "--frames", "2", "-o", str(tmp_path / "out")]) == 0
+    assert capfd.readouterr().out.startswith(f"lab, 2 agents, {model}, 40 s: AGI ")
+    argv = ["--policy", model, "--agents", "3", "--frames", "2", "-o", str(tmp_path / "o2")]
+    assert main(argv) == 0
+    assert capfd.readouterr().out.startswith(f"lab, 3 agents, {model}, 40 s: AGI ")
+
+
 @pytest.mark.parametrize(
     ("args", "words"),
     [
