@@ -61,8 +61,8 @@ VARIANTS = [
     Variant("visit, gamma 0.98 / s", "visit", 0.99, 0.98),
     Variant("visit, gamma 0.99 / s", "visit", 0.99, 0.99),
     Variant("visit, gamma 0.995 / s", "visit", 0.99, 0.995),
-    # observation features (topo_gym.teammates, topo_gym.regions, topo_gym.voronoi), with the default reward
-    # and discount
+    # observation features (topo_gym.teammates, topo_gym.regions, topo_gym.voronoi), with
+    # the default reward and discount
     Variant("visit, gamma 0.98 / s, teammates", "visit", 0.99, 0.98, "teammates"),
     Variant("visit, gamma 0.98 / s, regions", "visit", 0.99, 0.98, "regions"),
     Variant(

@@ -40,12 +40,10 @@ __all__ = [
     "RegionTables",
     "Regions",
     "clipped",
-    "region_agents",
     "region_fields",
     "region_of",
     "region_tables",
     "slot_stats",
-    "teammates_of",
 ]
 
 
@@ -127,16 +125,6 @@ def slot_stats(tables: RegionTables, v: int, rows: np.ndarray) -> tuple[np.ndarr
     return mean, high
 
 
-def region_agents(tables: RegionTables, v: int, destinations, team: float) -> np.ndarray:
-    """``region_agents`` at ``v``: per slot, ``team`` (1 / team size) times the number of
-    ``destinations`` (the other agents') in the slot's region, float32."""
-    agents = np.zeros(N_SLOTS, dtype=np.float32)
-    if len(destinations):
-        counts = np.bincount(tables.slot[v][destinations], minlength=N_SLOTS + 1)
-        agents[:] = counts[:N_SLOTS] * team
-    return agents
-
-
 def clipped(values: np.ndarray, bound: float) -> np.ndarray:
     """``values`` clipped at ``bound``, as float32 (the observed idleness)."""
     return np.minimum(values, bound).astype(np.float32)
@@ -154,17 +142,16 @@ def region_fields(
     observation units, ``destinations`` the other agents' destination vertices, ``team``
     = 1 / team size."""
     mean, high = slot_stats(tables, v, idleness[None])
+    agents = np.zeros(N_SLOTS, dtype=np.float32)
+    if len(destinations):
+        counts = np.bincount(tables.slot[v][destinations], minlength=N_SLOTS + 1)
+        agents[:] = counts[:N_SLOTS] * team
     return {
         "region_idleness": clipped(mean[0], bound),
         "region_max": clipped(high[0], bound),
         "region_share": tables.share[v].copy(),
-        "region_agents": region_agents(tables, v, destinations, team),
+        "region_agents": agents,
     }
-
-
-def teammates_of(sim, agent: int) -> tuple[list[int], float]:
-    """The other agents' destinations in ``sim`` and 1 / team size."""
-    return sim.destination[:agent] + sim.destination[agent + 1 :], 1.0 / len(sim.destination)
 
 
 class Regions:
@@ -179,5 +166,6 @@ class Regions:
         self.spaces = dict(zip(FIELDS, (idle, idle, unit, unit), strict=True))
 
     def read(self, sim, agent: int, v: int, k: float) -> dict[str, np.ndarray]:
-        others, team = teammates_of(sim, agent)
+        others = sim.destination[:agent] + sim.destination[agent + 1 :]
+        team = 1.0 / len(sim.destination)
         return region_fields(self.tables, v, sim.idleness_all() * k, others, team, self.bound)

@@ -40,16 +40,32 @@ from .teammates import distance_matrix
 OWN_FIELDS = ("voronoi_idleness", "voronoi_max", "voronoi_share")
 FIELDS = REGION_FIELDS + OWN_FIELDS
 
-__all__ = ["FIELDS", "KERNEL_ROWS", "OWN_FIELDS", "Voronoi", "cell_of", "voronoi_fields"]
+__all__ = [
+    "FIELDS",
+    "KERNEL_ROWS",
+    "OWN_FIELDS",
+    "Voronoi",
+    "cell_of",
+    "team_state",
+    "voronoi_fields",
+]
+
+
+def team_state(sim, agent: int, v: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every agent's destination (intp) and the ticks left to it (float64) in the
+    simulator ``sim`` (each agent's ``destination`` and ``arrival`` tick at ``sim.tick``),
+    with ``agent`` standing at ``v``: 0 ticks left. New arrays."""
+    dest = np.array(sim.destination, dtype=np.intp)
+    rest = np.maximum(np.asarray(sim.arrival, dtype=np.float64) - sim.tick, 0.0)
+    dest[agent], rest[agent] = v, 0.0
+    return dest, rest
 
 
 def cell_of(D: np.ndarray, agent: int, v: int, sim) -> np.ndarray:
     """(V,) bool: the vertices ``agent``, standing at ``v``, reaches before any teammate
-    of the simulator ``sim`` (each agent's ``destination`` and ``arrival`` tick at
-    ``sim.tick``); ``D`` the all-pairs shortest-path costs in ticks."""
-    dest = np.array(sim.destination, dtype=np.intp)  # a copy: the agent's entry is set
-    rest = np.maximum(np.asarray(sim.arrival, dtype=np.float64) - sim.tick, 0.0)
-    dest[agent], rest[agent] = v, 0.0
+    of the simulator ``sim`` (:func:`team_state`); ``D`` the all-pairs shortest-path
+    costs in ticks."""
+    dest, rest = team_state(sim, agent, v)
     times = rest[:, None] + D[dest]  # (team, V)
     return np.argmin(times, axis=0) == agent  # lowest index on a tie
 
@@ -77,7 +93,8 @@ def _fields_kernel(idle, D, slot_row, v, agent, dest, rest, team, bound):  # pra
     """(6, 8) float64, the rows of ``KERNEL_ROWS`` at vertex ``v`` for ``agent``:
     ``idle`` (V,) the idleness in observation units, ``slot_row`` (V,) the region of each
     vertex seen from v (``OUTSIDE``: none), ``dest`` and ``rest`` every agent's
-    destination and ticks left to it (the agent's own entries are ignored), ``team`` = 1
+    destination and ticks left to it (:func:`team_state`; the agent's own entries are
+    not read), ``team`` = 1
     / team size. A vertex is the agent's unless a teammate's time to it is lower, or equal
     with a lower index (:func:`cell_of`)."""
     out = np.zeros((6, N_SLOTS))
@@ -126,14 +143,13 @@ class Voronoi(Regions):
 
     def __init__(self, layout: Layout, bound: float):
         super().__init__(layout, bound)
-        self.distances = np.ascontiguousarray(distance_matrix(layout), dtype=np.float64)
+        self.distances = distance_matrix(layout)
         idle = spaces.Box(0.0, bound, (N_SLOTS,), np.float32)
         unit = spaces.Box(0.0, 1.0, (N_SLOTS,), np.float32)
         self.spaces.update(zip(OWN_FIELDS, (idle, idle, unit), strict=True))
 
     def read(self, sim, agent: int, v: int, k: float) -> dict[str, np.ndarray]:
-        dest = np.asarray(sim.destination, dtype=np.intp)
-        rest = np.maximum(np.asarray(sim.arrival, dtype=np.float64) - sim.tick, 0.0)
+        dest, rest = team_state(sim, agent, v)
         rows = _fields_kernel(
             sim.idleness_all() * k,
             self.distances,
